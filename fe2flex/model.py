@@ -313,6 +313,11 @@ class FlexModel:
                 J += m * (w @ w * np.eye(3) - np.outer(w, w))
         return replace(self, mass=M, first_moment=c0, inertia=J, wheels=wheels)
 
+    def save(self, path) -> None:
+        """Write this model to ``path`` (format fe2flex-model v1, atomically)."""
+        from .h5.write import write_model  # the file layer, loaded only when saving
+        write_model(self, path)
+
     @classmethod
     def rigid(cls, mass: float, inertia, first_moment=(0.0, 0.0, 0.0), **kw) -> "FlexModel":
         """A spacecraft with no flexible modes (N = 0)."""
@@ -320,3 +325,4 @@ class FlexModel:
         return cls(mass=mass, first_moment=first_moment, inertia=inertia, frequency=z(0),
                    modal_mass=z((0, 0)), modal_stiffness=z((0, 0)), modal_damping=z((0, 0)),
                    L=z((0, 3)), S=z((0, 3)), G=z((0, 3, 3)), P=z((0, 0, 3)), H=z((0, 0, 3, 3)), **kw)
+

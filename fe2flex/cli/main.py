@@ -1,0 +1,54 @@
+"""The `fe2flex` command group. Library errors become one line on stderr and a
+non-zero exit here, at the edge (STYLE.md: the library raises, the CLI decides)."""
+from __future__ import annotations
+
+import sys
+
+import click
+
+from ..errors import Fe2flexError
+
+#: exit codes, pinned in tests
+EXIT_ERROR = 1      # bad input: a file, a spec, an option value
+EXIT_INVALID = 2    # `validate` found problems; `simulate --check` failed a threshold
+
+
+class Fe2flexGroup(click.Group):
+    """A click group that reports fe2flex's errors as one line, with no traceback."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except Fe2flexError as e:
+            click.echo(f"fe2flex: error: {e}", err=True)
+            ctx.exit(EXIT_ERROR)
+        except OSError as e:  # a file the OS refused (permissions, disk full, missing dir)
+            where = f" {e.filename}" if getattr(e, "filename", None) else ""
+            click.echo(f"fe2flex: error:{where}: {e.strerror or e}", err=True)
+            ctx.exit(EXIT_ERROR)
+        except MemoryError:
+            click.echo("fe2flex: error: out of memory", err=True)
+            ctx.exit(EXIT_ERROR)
+
+
+@click.group(cls=Fe2flexGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="fe2flex")
+def cli():
+    """fe2flex: FE modal output to an explicit flexible-spacecraft model, and its checks."""
+
+
+def _register():
+    from . import build, inspect_cmd, validate
+    for mod in (build, inspect_cmd, validate):
+        cli.add_command(mod.command)
+
+
+_register()
+
+
+def main():  # console entry point
+    cli(prog_name="fe2flex")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
