@@ -46,6 +46,8 @@ class Trajectory:
     n_rhs: int = 0
     wall_time: float = 0.0
     info: dict = field(default_factory=dict)
+    #: T (nt,) J, the kinetic part of energy (the diagnostics' scales use it); optional
+    kinetic_energy: np.ndarray | None = None
 
     STATE_FIELDS = ("position", "velocity", "quaternion", "omega", "eps", "eps_dot",
                     "gimbal_angle", "gimbal_rate", "wheel_speed")

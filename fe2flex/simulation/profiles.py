@@ -1,0 +1,92 @@
+"""Time profiles u(t) of the scenario inputs (schemas/scenario.md, "Profiles").
+
+Each profile is a small frozen dataclass: calling it at a time t (s) gives u(t) in
+the input's own unit (N m, rad/s^2, N); ``breakpoints`` lists the times where u or
+its slope jumps, so the run loop can restart the integrator there instead of
+letting the step control stumble over the kink.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Constant:
+    value: float
+
+    def __call__(self, t: float) -> float:
+        return self.value
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return ()
+
+
+@dataclass(frozen=True)
+class Step:
+    """u = before for t < time, after from time on."""
+
+    time: float
+    after: float
+    before: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        return self.after if t >= self.time else self.before
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.time,)
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """u = before until start, linear to after at end, after from then on."""
+
+    start: float
+    end: float
+    after: float
+    before: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        if t <= self.start:
+            return self.before
+        if t >= self.end:
+            return self.after
+        return self.before + (self.after - self.before) * (t - self.start) / (self.end - self.start)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return (self.start, self.end)
+
+
+@dataclass(frozen=True)
+class Sine:
+    """u = offset + amplitude sin(2 pi frequency t + phase); frequency in Hz."""
+
+    amplitude: float
+    frequency: float
+    phase: float = 0.0
+    offset: float = 0.0
+
+    def __call__(self, t: float) -> float:
+        return self.offset + self.amplitude * math.sin(2.0 * math.pi * self.frequency * t + self.phase)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return ()
+
+
+@dataclass(frozen=True)
+class Table:
+    """Piecewise linear through (times, values), held at the end values outside."""
+
+    times: tuple[float, ...]
+    values: tuple[float, ...]
+
+    def __call__(self, t: float) -> float:
+        return float(np.interp(t, self.times, self.values))
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(self.times)
+
+
+PROFILES = {"constant": Constant, "step": Step, "ramp": Ramp, "sine": Sine, "table": Table}

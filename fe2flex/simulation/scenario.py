@@ -1,0 +1,373 @@
+"""The simulation scenario: a TOML file parsed and checked against
+schemas/scenario-v1.json (the one source of truth for key names, types, shapes,
+units and defaults; schemas/scenario.md is its prose form).
+
+``load_scenario(path)`` / ``parse_scenario(dict)`` check everything that does not
+depend on the model; ``Scenario.fitted(model)`` checks lengths (N, K) and indices
+against the model and fills the omitted vectors with zeros. Every problem is a
+ScenarioError naming the key: ``[initial].eps: length 3, but the model has N = 4
+modes``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ScenarioError
+from .profiles import PROFILES
+
+SCHEMA_FILE = "scenario-v1.json"
+#: a quaternion whose norm is this close to 1 is normalised, otherwise refused
+QUATERNION_NORM_TOLERANCE = 1e-3
+#: default check thresholds are this multiple of rtol (see schemas/scenario.md, "Checks")
+THRESHOLD_PER_RTOL = 1e3
+
+
+# -- the schema ----------------------------------------------------------------
+@dataclass(frozen=True)
+class KeySpec:
+    name: str
+    type: str           # "float" | "int" | "string"
+    shape: tuple        # () scalar, (3,), ("N",), ("K",), ("n",)
+    units: str
+    default: object
+    description: str
+    enum: tuple | None = None
+    minimum: float | None = None
+    exclusive_minimum: float | None = None
+
+
+@dataclass(frozen=True)
+class SectionSpec:
+    name: str
+    kind: str           # "table" | "array_of_tables"
+    keys: dict
+    targets: tuple = ()
+    profiles: tuple = ()
+
+
+def _schema_text() -> str:
+    from ..schema import schema_text
+    return schema_text(SCHEMA_FILE)
+
+
+@lru_cache(maxsize=None)
+def scenario_spec() -> dict[str, SectionSpec]:
+    """The sections of schemas/scenario-v1.json, by name."""
+    raw = json.loads(_schema_text())
+    out = {}
+    for s in raw["sections"]:
+        keys = {k["name"]: KeySpec(k["name"], k["type"], tuple(k["shape"]), k["units"], k.get("default"),
+                                   k.get("description", ""), tuple(k["enum"]) if "enum" in k else None,
+                                   k.get("minimum"), k.get("exclusive_minimum")) for k in s["keys"]}
+        out[s["name"]] = SectionSpec(s["name"], s["kind"], keys, tuple(s.get("targets", ())),
+                                     tuple(s.get("profiles", ())))
+    return out
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _scalar(where: str, spec: KeySpec, v):
+    if spec.type == "string":
+        if not isinstance(v, str):
+            raise ScenarioError(f"{where}: expected a string, got {type(v).__name__} {v!r}")
+        if spec.enum is not None and v not in spec.enum:
+            raise ScenarioError(f"{where}: {v!r} is not one of {', '.join(spec.enum)}")
+        return v
+    if spec.type == "int":
+        if not isinstance(v, int) or isinstance(v, bool):
+            raise ScenarioError(f"{where}: expected an integer, got {type(v).__name__} {v!r}")
+    elif not _is_number(v):
+        raise ScenarioError(f"{where}: expected a number ({spec.units}), got {type(v).__name__} {v!r}")
+    elif not math.isfinite(v):
+        raise ScenarioError(f"{where}: {v} is not finite")
+    if spec.minimum is not None and v < spec.minimum:
+        raise ScenarioError(f"{where}: {v} is below the minimum {spec.minimum}")
+    if spec.exclusive_minimum is not None and v <= spec.exclusive_minimum:
+        raise ScenarioError(f"{where}: {v} must be greater than {spec.exclusive_minimum}")
+    return int(v) if spec.type == "int" else float(v)
+
+
+def _value(where: str, spec: KeySpec, v):
+    """A checked value: a Python scalar, or a float array for a vector key (its
+    symbolic length N, K is checked later by Scenario.fitted)."""
+    if not spec.shape:
+        return _scalar(where, spec, v)
+    if not isinstance(v, list):
+        raise ScenarioError(f"{where}: expected an array of {spec.shape[0]} numbers ({spec.units}), "
+                            f"got {type(v).__name__} {v!r}")
+    for i, x in enumerate(v):
+        if not _is_number(x):
+            raise ScenarioError(f"{where}[{i}]: expected a number, got {type(x).__name__} {x!r}")
+        if not math.isfinite(x):
+            raise ScenarioError(f"{where}[{i}]: {x} is not finite")
+    n = spec.shape[0]
+    if isinstance(n, int) and len(v) != n:
+        raise ScenarioError(f"{where}: length {len(v)}, expected {n}")
+    if n == "n" and len(v) < 2:
+        raise ScenarioError(f"{where}: length {len(v)}, expected at least 2")
+    return np.array(v, dtype=float)
+
+
+def _table(where: str, section: SectionSpec, raw) -> dict:
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{where}: expected a table, got {type(raw).__name__}")
+    sep = " ." if where[-1].isdigit() else "."  # "[[input]] #2 .wheel", "[initial].eps"
+    for k in raw:
+        if k not in section.keys:
+            raise ScenarioError(f"{where}{sep}{k}: unknown key (known: {', '.join(section.keys)})")
+    return {k: _value(f"{where}{sep}{k}", section.keys[k], v) for k, v in raw.items()}
+
+
+# -- the parsed scenario ---------------------------------------------------------
+@dataclass(frozen=True)
+class InputSpec:
+    """One [[input]]: number (1-based, file order), target "wheel" or "load";
+    for a wheel: wheel (0-based), axis "gimbal"|"spin", kind "torque"|"acceleration";
+    for a load: load "force"|"torque"|"modal", direction (3,) (force/torque),
+    mode (0-based, modal); profile: a callable u(t) from fe2flex.simulation.profiles;
+    units: the unit of u."""
+
+    number: int
+    target: str
+    profile: object
+    units: str
+    wheel: int | None = None
+    axis: str | None = None
+    kind: str | None = None
+    load: str | None = None
+    direction: np.ndarray | None = None
+    mode: int | None = None
+
+    @property
+    def where(self) -> str:
+        return f"[[input]] #{self.number}"
+
+    def describe(self) -> str:
+        if self.target == "wheel":
+            return f"wheel {self.wheel} {self.axis} {self.kind} ({self.units})"
+        if self.load == "modal":
+            return f"modal force on mode {self.mode} ({self.units})"
+        return f"{self.load} along {list(self.direction)} ({self.units})"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed scenario. Times in s; initial: state vectors by their [initial]
+    key name (numpy arrays; the N- and K-length ones are None until ``fitted``
+    fills them); inputs: InputSpec tuple; source: where it came from."""
+
+    duration: float
+    output_step: float
+    rtol: float
+    atol: float
+    integrator: str
+    formulation: str
+    hypotheses: str
+    check_momentum: float
+    check_energy: float
+    linear_range: float
+    initial: dict
+    inputs: tuple = ()
+    source: str = ""
+    raw: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def output_times(self) -> np.ndarray:
+        """0, step, 2 step, ... up to duration, and duration itself (s)."""
+        n = int(math.floor(self.duration / self.output_step + 1e-9))
+        t = np.arange(n + 1) * self.output_step
+        if self.duration - t[-1] > 1e-9 * self.output_step:
+            t = np.append(t, self.duration)
+        t[-1] = self.duration if abs(t[-1] - self.duration) <= 1e-9 * self.output_step else t[-1]
+        return t
+
+    def breakpoints(self) -> np.ndarray:
+        """Times strictly inside (0, duration) where an input profile jumps or kinks."""
+        b = {float(x) for i in self.inputs for x in i.profile.breakpoints()}
+        return np.array(sorted(x for x in b if 0.0 < x < self.duration))
+
+    def fitted(self, model) -> "Scenario":
+        """This scenario checked against ``model`` (a FlexModel): vector lengths
+        and indices; omitted eps, eps_dot and wheel states filled with zeros."""
+        try:
+            return self._fitted(model)
+        except ScenarioError as e:
+            raise ScenarioError(f"{self.source}: {e}" if self.source else str(e)) from None
+
+    def _fitted(self, model) -> "Scenario":
+        N, K = model.n_modes, model.n_wheels
+        sizes = {"N": (N, f"N = {N} modes"), "K": (K, f"K = {K} wheels")}
+        spec = scenario_spec()["initial"]
+        initial = {}
+        for name, ks in spec.keys.items():
+            v = self.initial.get(name)
+            sym = ks.shape[0]
+            if sym in sizes:
+                n, what = sizes[sym]
+                if v is None:
+                    v = np.zeros(n)
+                elif v.shape[0] != n:
+                    raise ScenarioError(f"[initial].{name}: length {v.shape[0]}, but the model has {what}")
+            initial[name] = v
+        driven = {}
+        kinds = model.wheels.kind
+        for i in self.inputs:
+            if i.target == "wheel":
+                if not 0 <= i.wheel < K:
+                    rng = f"out of range 0..{K - 1}" if K else "but the model has no wheels"
+                    raise ScenarioError(f"{i.where} .wheel: {i.wheel} {rng}")
+                if i.axis == "gimbal" and kinds[i.wheel] == "rw":
+                    raise ScenarioError(f"{i.where} .axis: wheel {i.wheel} is a reaction wheel (kind 'rw'), "
+                                        f"its gimbal is locked")
+                if i.axis == "spin" and kinds[i.wheel] == "cmg":
+                    raise ScenarioError(f"{i.where} .axis: wheel {i.wheel} is a CMG (kind 'cmg'), "
+                                        f"its wheel speed is held constant")
+                key = (i.wheel, i.axis)
+                if key in driven:
+                    raise ScenarioError(f"{i.where}: wheel {i.wheel} {i.axis} is already driven by "
+                                        f"[[input]] #{driven[key]}")
+                driven[key] = i.number
+            elif i.load == "modal" and not 0 <= i.mode < N:
+                rng = f"out of range 0..{N - 1}" if N else "but the model has no modes"
+                raise ScenarioError(f"{i.where} .mode: {i.mode} {rng}")
+        return replace(self, initial=initial)
+
+    def truncated(self, n: int) -> "Scenario":
+        """The scenario for the model's first n modes: eps and eps_dot cut to n,
+        modal loads on the modes dropped removed. Call on a fitted scenario."""
+        initial = dict(self.initial)
+        for name in ("eps", "eps_dot"):
+            if initial.get(name) is not None:
+                initial[name] = initial[name][:n]
+        inputs = tuple(i for i in self.inputs if not (i.load == "modal" and i.mode >= n))
+        return replace(self, initial=initial, inputs=inputs)
+
+    def to_dict(self) -> dict:
+        """A JSON-ready summary (for the report)."""
+        sim = {k: getattr(self, k) for k in scenario_spec()["simulation"].keys}
+        ini = {k: (None if v is None else np.asarray(v).tolist()) for k, v in self.initial.items()}
+        return {"source": self.source, "simulation": sim, "initial": ini,
+                "input": [dict(self.raw.get("input", [])[i.number - 1], number=i.number)
+                          for i in self.inputs if i.number - 1 < len(self.raw.get("input", []))]}
+
+
+def _input(number: int, section: SectionSpec, raw) -> InputSpec:
+    where = f"[[input]] #{number}"
+    vals = _table(where, section, raw)
+    targets = {t["name"]: t for t in section.targets}
+    present = [t for t in targets if t in vals]
+    if len(present) != 1:
+        raise ScenarioError(f"{where}: give exactly one of {' or '.join(repr(t) for t in targets)} "
+                            f"(found {len(present)})")
+    tname = present[0]
+    tspec = targets[tname]
+    used = set(tspec["required"]) | set(tspec.get("optional", ()))
+    for k in tspec["required"]:
+        if k not in vals:
+            raise ScenarioError(f"{where}: missing key '{k}' (needed by a {tname} input)")
+    if tname == "wheel":
+        units = tspec["units"][vals["kind"]]
+    else:
+        sub = tspec["by_value"][vals["load"]]
+        used |= set(sub["required"])
+        units = sub["units"]
+        for k in sub["required"]:
+            if k not in vals:
+                raise ScenarioError(f"{where}: missing key '{k}' (needed by a {vals['load']} load)")
+    pname = vals.get("profile", section.keys["profile"].default)
+    pspec = next(p for p in section.profiles if p["name"] == pname)
+    used |= {"profile"} | set(pspec["required"]) | set(pspec["optional"])
+    for k in pspec["required"]:
+        if k not in vals:
+            raise ScenarioError(f"{where}: missing key '{k}' (needed by the {pname} profile)")
+    for k in vals:
+        if k not in used:
+            raise ScenarioError(f"{where} .{k}: not used by a {tname} input with the {pname} profile")
+    args = {k: vals[k] for k in pspec["required"] + pspec["optional"] if k in vals}
+    for k in pspec["optional"]:
+        args.setdefault(k, section.keys[k].default)
+    if pname == "ramp" and not args["end"] > args["start"]:
+        raise ScenarioError(f"{where} .end: {args['end']} must be greater than start = {args['start']}")
+    if pname == "table":
+        t, v = args["times"], args["values"]
+        if len(t) != len(v):
+            raise ScenarioError(f"{where} .values: length {len(v)}, but times has length {len(t)}")
+        if np.any(np.diff(t) <= 0):
+            raise ScenarioError(f"{where} .times: not strictly increasing")
+        args = {"times": tuple(float(x) for x in t), "values": tuple(float(x) for x in v)}
+    profile = PROFILES[pname](**args)
+    extra = {k: vals[k] for k in ("wheel", "axis", "kind", "load", "direction", "mode") if k in vals}
+    return InputSpec(number=number, target=tname, profile=profile, units=units, **extra)
+
+
+def parse_scenario(data: dict, source: str = "") -> Scenario:
+    """A Scenario from a TOML document already parsed into a dict."""
+    spec = scenario_spec()
+    for k in data:
+        if k not in spec:
+            raise ScenarioError(f"{k}: unknown table (known: {', '.join(spec)})")
+    sim = _table("[simulation]", spec["simulation"], data.get("simulation", {}))
+    sim_vals = {k: sim.get(k, ks.default) for k, ks in spec["simulation"].keys.items()}
+    for k in ("check_momentum", "check_energy"):
+        if sim_vals[k] is None:
+            sim_vals[k] = THRESHOLD_PER_RTOL * sim_vals["rtol"]
+    if sim_vals["output_step"] > sim_vals["duration"]:
+        raise ScenarioError(f"[simulation].output_step: {sim_vals['output_step']} is longer than "
+                            f"duration = {sim_vals['duration']}")
+    ini = _table("[initial]", spec["initial"], data.get("initial", {}))
+    initial = {}
+    for k, ks in spec["initial"].keys.items():
+        if k in ini:
+            initial[k] = ini[k]
+        elif isinstance(ks.shape[0], int):
+            initial[k] = np.array(ks.default, dtype=float)
+        else:
+            initial[k] = None
+    q = initial["quaternion"]
+    nq = float(np.linalg.norm(q))
+    if abs(nq - 1.0) > QUATERNION_NORM_TOLERANCE:
+        raise ScenarioError(f"[initial].quaternion: norm {nq:.6g}, expected 1 "
+                            f"(within {QUATERNION_NORM_TOLERANCE:g})")
+    initial["quaternion"] = q / nq
+    raw_inputs = data.get("input", [])
+    if not isinstance(raw_inputs, list):
+        raise ScenarioError("input: expected an array of tables, written [[input]]")
+    inputs = tuple(_input(n + 1, spec["input"], r) for n, r in enumerate(raw_inputs))
+    return Scenario(**sim_vals, initial=initial, inputs=inputs, source=source, raw=data)
+
+
+def load_scenario(path) -> Scenario:
+    """Read and check a scenario TOML file (not yet against a model: see Scenario.fitted)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{p}: no such scenario file") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{p}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    return scenario_from_text(text, source=str(p))
+
+
+def scenario_from_text(text: str, source: str = "<string>") -> Scenario:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{source}: not valid TOML: {e}") from None
+    try:
+        return parse_scenario(data, source=source)
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+
+
+def default_scenario() -> Scenario:
+    """Every default of the schema: a 10 s free drift from rest."""
+    return parse_scenario({}, source="<default: free drift from rest>")
