@@ -1,0 +1,105 @@
+"""The states file: a simulation run's time histories as HDF5 (layout:
+schemas/states-v1.json, prose: schemas/states.md).
+
+Readable with bare h5py by the documented names, e.g.::
+
+    import h5py
+    with h5py.File("OUT.h5") as f:
+        t = f["/time"][()]                    # (nt,) s
+        omega = f["/state/omega"][()]         # (nt, 3) rad/s, body components
+        q = f["/state/quaternion"][()]        # (nt, 4) [w, x, y, z], body -> inertial
+        H = f["/diagnostics/angular_momentum"][()]   # (nt, 3) N m s, inertial
+        f["/state/omega"].attrs["units"]      # 'rad/s'
+"""
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+
+from ..atomic import atomic_path
+from ..errors import ModelError, ModelFileError
+from ..schema import FileSpec, file_spec
+from ..simulation.trajectory import Trajectory
+from .read import read_raw
+from .write import stamp_root
+
+STATES_SCHEMA = "states-v1.json"
+# Trajectory.info key under which read_states puts the file's provenance; the
+# writer leaves it out so a read-then-write does not nest it.
+PROVENANCE_KEY = "states_file"
+
+
+def states_spec() -> FileSpec:
+    """The states file format this fe2flex writes and reads."""
+    return file_spec(STATES_SCHEMA)
+
+
+def _checked_arrays(traj: Trajectory, spec: FileSpec) -> dict:
+    """Every dataset's array by path, its shape checked against the schema's
+    symbolic shape (nt, N, K bound by the first dataset that uses them)."""
+    symbols: dict = {}
+    out = {}
+    for d in spec.datasets:
+        a = np.asarray(getattr(traj, d.attribute), dtype=d.dtype)
+        if a.ndim != len(d.shape):
+            raise ModelError(f"trajectory.{d.attribute}: shape {a.shape}, expected {d.shape}")
+        for n, s in zip(a.shape, d.shape):
+            want = symbols.setdefault(s, n) if isinstance(s, str) else s
+            if n != want:
+                expected = tuple(f"{x}={symbols[x]}" if x in symbols else x for x in d.shape)
+                raise ModelError(f"trajectory.{d.attribute}: shape {a.shape}, expected {expected}")
+        out[d.path] = a
+    return out
+
+
+def _info_json(info: dict) -> str:
+    extras = {k: v for k, v in (info or {}).items() if k != PROVENANCE_KEY}
+    return json.dumps(extras, sort_keys=True,
+                      default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))
+
+
+def write_states(traj: Trajectory, path, model_source: str = "", scenario: str = "") -> None:
+    """Write ``traj`` to ``path`` as an fe2flex-states v1 file, atomically
+    (temporary name, then rename). ``model_source``: the simulated model (its path
+    or source), stored as the root attribute 'source'; ``scenario``: the scenario
+    run (path or TOML text). Raises ModelError when the arrays' shapes disagree."""
+    spec = states_spec()
+    arrays = _checked_arrays(traj, spec)
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            stamp_root(f, spec.format, spec.format_version, model_source)
+            f.attrs["scenario"] = scenario or ""
+            f.attrs["hypotheses"] = str(traj.hypotheses)
+            f.attrs["formulation"] = str(traj.formulation)
+            f.attrs["n_rhs"] = np.int64(traj.n_rhs)
+            f.attrs["wall_time"] = float(traj.wall_time)
+            f.attrs["info"] = _info_json(traj.info)
+            for g in spec.groups:
+                grp = f.require_group(g.path)
+                if g.description:
+                    grp.attrs["description"] = g.description
+                for d in g.datasets:
+                    ds = f.create_dataset(d.path, data=arrays[d.path])
+                    ds.attrs["units"] = d.units
+                    ds.attrs["description"] = d.description
+
+
+def read_states(path) -> Trajectory:
+    """Read an fe2flex-states file back into a Trajectory. The file's provenance
+    (source, scenario, created_by, created_at) is in ``info["states_file"]``.
+    Any layout problem (missing dataset, wrong units or shape) is a ModelFileError."""
+    raw = read_raw(path, states_spec())
+    if raw.problems:
+        more = f" (and {len(raw.problems) - 1} more)" if len(raw.problems) > 1 else ""
+        raise ModelFileError(f"{path}: {raw.problems[0]}{more}")
+    a = raw.attrs
+    try:
+        info = json.loads(a.get("info", "{}"))
+    except json.JSONDecodeError as e:
+        raise ModelFileError(f"{path}: root attribute 'info' is not JSON ({e.msg})") from None
+    info[PROVENANCE_KEY] = {k: str(a.get(k, "")) for k in ("source", "scenario", "created_by", "created_at")}
+    fields = {d.attribute: raw.data[d.path] for d in states_spec().datasets}
+    return Trajectory(**fields, hypotheses=str(a["hypotheses"]), formulation=str(a["formulation"]),
+                      n_rhs=int(a["n_rhs"]), wall_time=float(a["wall_time"]), info=info)
