@@ -3,7 +3,7 @@
 The trajectory is a closed form, not a solver's output: a rigid spin at rate w
 about body z (q = [cos(w t / 2), 0, 0, sin(w t / 2)], omega = [0, 0, w]), modes
 ringing as eps_i = a_i sin(2 pi f_i t), gimbals turning at constant rates, and the
-diagnostics of a conservative run (E constant, W = 0, H and P constant).
+diagnostics of a conservative run (E and T constant, W = 0, H and P constant).
 """
 from __future__ import annotations
 
@@ -36,6 +36,7 @@ def make_trajectory(nt: int = 21, n_modes: int = 2, n_wheels: int = 4, duration:
         eps=eps, eps_dot=eps_dot, gimbal_angle=np.outer(t, rate), gimbal_rate=np.tile(rate, (nt, 1)),
         wheel_speed=np.tile(speed, (nt, 1)), gimbal_torque=rng.normal(size=(nt, n_wheels)),
         spin_torque=rng.normal(size=(nt, n_wheels)), energy=np.full(nt, 12.5), work=np.zeros(nt),
+        kinetic_energy=np.full(nt, 12.0),
         angular_momentum=np.tile([0.0, 0.0, 30.0], (nt, 1)),
         linear_momentum=np.tile(100.0 * v, (nt, 1)),
         hypotheses="full", formulation="explicit", n_rhs=1234, wall_time=0.5,

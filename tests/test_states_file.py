@@ -40,9 +40,18 @@ def documented_layout(nt, N, K):
     }
 
 
+# Optional datasets (schemas/states.md: MAY be absent), written when the run has them.
+def optional_layout(nt):
+    return {"/diagnostics/kinetic_energy": ((nt,), "J")}
+
+
 def assert_same_run(a, b):
     for name in ARRAYS:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    if a.kinetic_energy is None:
+        assert b.kinetic_energy is None
+    else:
+        np.testing.assert_array_equal(a.kinetic_energy, b.kinetic_energy)
     assert (a.hypotheses, a.formulation, a.n_rhs, a.wall_time) == \
            (b.hypotheses, b.formulation, b.n_rhs, b.wall_time)
 
@@ -67,7 +76,7 @@ def test_bare_h5py_reads_the_documented_names_shapes_and_units(tmp_path):
         assert f.attrs["format_version"] == "1.0"
         for a in ("created_by", "created_at", "source", "scenario"):
             assert a in f.attrs, a
-        for path, (shape, units) in documented_layout(nt, N, K).items():
+        for path, (shape, units) in (documented_layout(nt, N, K) | optional_layout(nt)).items():
             assert f[path].shape == shape, path
             assert f[path].dtype == np.float64, path
             assert f[path].attrs["units"] == units, path
@@ -77,8 +86,10 @@ def test_bare_h5py_reads_the_documented_names_shapes_and_units(tmp_path):
 
 def test_schema_lists_exactly_the_documented_datasets():
     spec = states_spec()
-    listed = {"/" + d.path.lstrip("/") for d in spec.datasets}
-    assert listed == set(documented_layout(1, 1, 1))
+    required = {"/" + d.path.lstrip("/") for d in spec.datasets if d.required}
+    optional = {"/" + d.path.lstrip("/") for d in spec.datasets if not d.required}
+    assert required == set(documented_layout(1, 1, 1))
+    assert optional == set(optional_layout(1))
     assert (spec.format, spec.format_version) == ("fe2flex-states", "1.0")
 
 
@@ -126,6 +137,14 @@ def test_round_trip_holds_for_any_sizes(nt, N, K, seed):
     with tempfile.TemporaryDirectory() as d:
         write_states(traj, Path(d) / "s.h5")
         assert_same_run(traj, read_states(Path(d) / "s.h5"))
+
+
+def test_run_without_kinetic_energy_omits_the_optional_dataset(tmp_path):
+    traj = replace(make_trajectory(nt=4), kinetic_energy=None)
+    write_states(traj, tmp_path / "s.h5")
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        assert "/diagnostics/kinetic_energy" not in f
+    assert_same_run(traj, read_states(tmp_path / "s.h5"))
 
 
 def test_inconsistent_trajectory_is_refused_and_old_file_kept(tmp_path):

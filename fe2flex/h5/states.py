@@ -42,7 +42,10 @@ def _checked_arrays(traj: Trajectory, spec: FileSpec) -> dict:
     symbols: dict = {}
     out = {}
     for d in spec.datasets:
-        a = np.asarray(getattr(traj, d.attribute), dtype=d.dtype)
+        value = getattr(traj, d.attribute)
+        if value is None and not d.required:
+            continue
+        a = np.asarray(value, dtype=d.dtype)
         if a.ndim != len(d.shape):
             raise ModelError(f"trajectory.{d.attribute}: shape {a.shape}, expected {d.shape}")
         for n, s in zip(a.shape, d.shape):
@@ -81,6 +84,8 @@ def write_states(traj: Trajectory, path, model_source: str = "", scenario: str =
                 if g.description:
                     grp.attrs["description"] = g.description
                 for d in g.datasets:
+                    if d.path not in arrays:  # an optional dataset the run does not have
+                        continue
                     ds = f.create_dataset(d.path, data=arrays[d.path])
                     ds.attrs["units"] = d.units
                     ds.attrs["description"] = d.description
@@ -100,6 +105,6 @@ def read_states(path) -> Trajectory:
     except json.JSONDecodeError as e:
         raise ModelFileError(f"{path}: root attribute 'info' is not JSON ({e.msg})") from None
     info[PROVENANCE_KEY] = {k: str(a.get(k, "")) for k in ("source", "scenario", "created_by", "created_at")}
-    fields = {d.attribute: raw.data[d.path] for d in states_spec().datasets}
+    fields = {d.attribute: raw.data[d.path] for d in states_spec().datasets if d.path in raw.data}
     return Trajectory(**fields, hypotheses=str(a["hypotheses"]), formulation=str(a["formulation"]),
                       n_rhs=int(a["n_rhs"]), wall_time=float(a["wall_time"]), info=info)
