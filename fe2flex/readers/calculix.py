@@ -1,0 +1,202 @@
+"""CalculiX output (.frd + .inp deck [+ .dat]) -> FEModes, in the deck's own units.
+
+The .frd gives the mode shapes (and node coordinates); the deck gives what the .frd
+does not: element types (C3D20 vs C3D20R, shells and beams, which ccx expands into
+solids in the .frd), densities, sections, point masses and the constrained dofs.
+Coordinates come from the deck where it has them (exact) rather than from an ASCII
+.frd's six digits. Shells and beams need the .frd written with ``*NODE FILE,
+OUTPUT=2D`` so that it holds the displacements of the deck's own (mid-surface,
+axis) nodes. The .dat beside the .frd, if any, is attached as ``extra["dat"]``
+for the cross-check (see fe2flex.extract).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ReadError
+from ..fem.mesh import CellBlock, FEModes
+from .calculix_dat import read_dat
+from .calculix_frd import FRD_TO_VTK, FRD_TYPES, read_frd
+from .calculix_inp import DECK_TYPES, read_deck
+
+ALL = None  # key of an override that applies to every element set
+
+
+def _override(table: dict | None, eid: int, memberships: dict) -> float | None:
+    """The value ``table`` gives element ``eid``: a set-specific one wins over ALL."""
+    if not table:
+        return None
+    for name in memberships.get(eid, ()):
+        if name in table:
+            return table[name]
+    return table.get(ALL)
+
+
+def _memberships(deck) -> dict:
+    out: dict = {}
+    for name, ids in deck.elsets.items():
+        for e in ids:
+            out.setdefault(e, []).append(name)
+    return out
+
+
+def _norm(table):
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        return {ALL: float(table)}
+    return {(k.upper() if isinstance(k, str) else k): float(v) for k, v in table.items()}
+
+
+def _element_density(deck, eid, etype, sec, rho_o, t_o, a_o, where):
+    kind = DECK_TYPES[etype][0]
+    dim = {"vertex": 0}.get(kind, None)
+    if dim == 0:
+        if sec is None or "mass" not in sec:
+            raise ReadError(f"{where}: MASS element {eid} has no *MASS card for its element set")
+        return sec["mass"]
+    rho = rho_o
+    if rho is None and sec is not None and sec.get("material"):
+        rho = deck.densities.get(sec["material"])
+    if rho is None:
+        sets = deck.element_set.get(eid, "(no set)")
+        mat = f" (material {sec['material']} has no *DENSITY)" if sec and sec.get("material") else ""
+        raise ReadError(f"{where}: no density for element set {sets}{mat}: element {eid}; "
+                        f"give one with --density {sets}=RHO")
+    if kind in ("tri3", "tri6", "quad4", "quad8", "quad9"):
+        t = t_o if t_o is not None else (sec or {}).get("thickness")
+        if t is None:
+            raise ReadError(f"{where}: shell element {eid} (set {deck.element_set.get(eid, '?')}) "
+                            f"has no thickness; give one with --thickness")
+        return rho * t
+    if kind in ("line2", "line3"):
+        a = a_o if a_o is not None else (sec or {}).get("area")
+        if a is None:
+            raise ReadError(f"{where}: beam element {eid} (set {deck.element_set.get(eid, '?')}) "
+                            f"has no cross-section area; give one with --area")
+        return rho * a
+    return rho
+
+
+def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -> FEModes:
+    """Read a ccx .frd (ASCII or binary) with its deck (``deck`` or the .inp of the same
+    name beside it). density / thickness / area: a number for every element set or
+    {SET: value} overrides (deck units). Returns FEModes in the deck's units."""
+    path = Path(path)
+    frd = read_frd(path)
+    if not frd.modes:
+        raise ReadError(f"{path}: no modes found (no DISP dataset): not a *FREQUENCY step "
+                        f"with *NODE FILE U?")
+    deck_path = Path(deck) if deck is not None else path.with_suffix(".inp")
+    if deck is None and not deck_path.exists():
+        raise ReadError(f"{path}: no deck {deck_path.name} beside it; give the .inp with --deck "
+                        f"(densities, sections and element types come from it)")
+    dk = read_deck(deck_path)
+    rho_o, t_o, a_o = _norm(density), _norm(thickness), _norm(area)
+    members = _memberships(dk)
+    for table, what in ((rho_o, "density"), (t_o, "thickness"), (a_o, "area")):
+        for k in (table or {}):
+            if k is not ALL and k not in dk.elsets:
+                raise ReadError(f"--{what} {k}=...: no element set {k} in {deck_path}")
+    section_of: dict = {}
+    for sec in dk.sections:
+        if sec["elset"] not in dk.elsets:
+            raise ReadError(f"{sec['where']}: section for unknown element set {sec['elset']}")
+        for e in dk.elsets[sec["elset"]]:
+            section_of[e] = sec
+
+    # points: every node an element uses, in id order; deck coordinates
+    used = sorted({n for _, nodes in dk.elements.values() for n in nodes})
+    missing = [n for n in used if n not in dk.nodes]
+    if missing:
+        raise ReadError(f"{deck_path}: node {missing[0]} is used by an element but has no *NODE")
+    index = {n: i for i, n in enumerate(used)}
+    points = np.array([dk.nodes[n] for n in used], dtype=float)
+
+    # solids: the .frd must hold the same element (checks the node permutations)
+    for eid, (etype, nodes) in dk.elements.items():
+        kind = DECK_TYPES[etype][0]
+        if kind in FRD_TO_VTK or kind in ("tet10", "hex8", "tet4", "wedge6"):
+            f = frd.elements.get(eid)
+            if f is None or FRD_TYPES[f[0]][0] != kind:
+                continue
+            fn = np.asarray(f[1])
+            perm = FRD_TO_VTK.get(kind)
+            if tuple(fn[perm] if perm is not None else fn) != tuple(nodes):
+                raise ReadError(f"{path}: element {eid}: the .frd's nodes {tuple(fn)} do not match "
+                                f"the deck's {nodes}: is {deck_path.name} the deck of this .frd?")
+
+    groups: dict = {}
+    for eid in sorted(dk.elements):
+        etype, nodes = dk.elements[eid]
+        kind, _, perm = DECK_TYPES[etype]
+        conn = np.array([index[n] for n in nodes])
+        if perm is not None:
+            conn = conn[perm]
+        sec = section_of.get(eid)
+        if sec is None and kind != "vertex" and _override(rho_o, eid, members) is None:
+            raise ReadError(f"{deck_path}: element {eid} (set {dk.element_set.get(eid, '(none)')}) "
+                            f"has no section and no density was given")
+        rho = _element_density(dk, eid, etype, sec, _override(rho_o, eid, members),
+                               _override(t_o, eid, members), _override(a_o, eid, members), deck_path)
+        g = groups.setdefault(kind, ([], [], [], []))
+        g[0].append(conn)
+        g[1].append(rho)
+        g[2].append(eid)
+        g[3].append(dk.element_set.get(eid, ""))
+    blocks = [CellBlock(k, np.array(c), np.array(d), np.array(i), np.array(s, dtype=object))
+              for k, (c, d, i, s) in groups.items()]
+
+    # mode shapes at the used nodes
+    N, n = len(frd.modes), len(used)
+    shapes = np.empty((N, n, 3))
+    ids = np.asarray(used)
+    for k, m in enumerate(frd.modes):
+        order = np.argsort(m.node_ids)
+        sid = m.node_ids[order]
+        pos = np.searchsorted(sid, ids)
+        pos = np.clip(pos, 0, len(sid) - 1)
+        bad = sid[pos] != ids
+        if bad.any():
+            node = int(ids[np.argmax(bad)])
+            hint = (" (shells and beams need *NODE FILE, OUTPUT=2D so that the .frd holds "
+                    "their own nodes)" if any(DECK_TYPES[t][0] in ("quad8", "quad4", "tri3", "tri6",
+                                                                    "line2", "line3")
+                                              for t, _ in dk.elements.values()) else "")
+            raise ReadError(f"{path}: mode {m.number}: no displacement for node {node}{hint}")
+        shapes[k] = m.disp[order][pos]
+        if not np.all(np.isfinite(shapes[k])):
+            node = int(ids[np.argmax(~np.isfinite(shapes[k]).all(axis=1))])
+            raise ReadError(f"{path}: mode {m.number}: non-finite displacement at node {node}")
+    eig = np.array([np.nan if m.eigenvalue is None else m.eigenvalue for m in frd.modes])
+    # 1PGK carries 7 digits, the 100CL frequency 6: use the eigenvalue where it is there
+    freq = np.array([m.frequency for m in frd.modes])
+    have = np.isfinite(eig)
+    freq[have] = np.sqrt(np.clip(eig[have], 0.0, None)) / (2 * np.pi)
+
+    constrained = np.zeros((n, 3), dtype=bool)
+    for node, dofs in dk.boundary.items():
+        if node in index:
+            for d in dofs:
+                if 1 <= d <= 3:
+                    constrained[index[node], d - 1] = True
+
+    dat_path = path.with_suffix(".dat")
+    dat = read_dat(dat_path) if dat_path.exists() else None
+    return FEModes(points=points, blocks=blocks, shapes=shapes, frequency=freq,
+                   eigenvalue=eig if have.all() else None,
+                   mode_numbers=np.array([m.number for m in frd.modes]), source=str(path),
+                   constrained=constrained,
+                   extra={"dat": dat, "deck": str(deck_path), "node_ids": ids,
+                          "frd_binary": frd.binary, "frd_double": frd.double,
+                          "element_types": {eid: t for eid, (t, _) in dk.elements.items()}})
+
+
+def _register():
+    from . import register
+    register((".frd",), read_calculix, "CalculiX .frd (+ .inp deck, + .dat)")
+
+
+_register()
