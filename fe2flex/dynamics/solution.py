@@ -1,0 +1,29 @@
+"""What a solve returns, and the wheel-axis mode codes both solvers share."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Per wheel axis: driven by a motor torque, by a prescribed acceleration, or not a
+#: degree of freedom under the hypothesis (locked / ignored: acceleration 0, torque 0).
+TORQUE, ACCEL, NONE = 0, 1, 2
+
+
+@dataclass
+class Accelerations:
+    """a (3,) m/s^2 inertial acceleration of O in body components; omegadot (3,)
+    rad/s^2; epsddot (N,); gammaddot, Omegadot (K,) rad/s^2; gimbal_torque,
+    spin_torque (K,) N m (given, or recovered from the wheel equations)."""
+
+    a: np.ndarray
+    omegadot: np.ndarray
+    epsddot: np.ndarray
+    gammaddot: np.ndarray
+    Omegadot: np.ndarray
+    gimbal_torque: np.ndarray
+    spin_torque: np.ndarray
+
+    def as_dict(self) -> dict:
+        return dict(a=self.a, omegadot=self.omegadot, epsddot=self.epsddot, gammaddot=self.gammaddot,
+                    Omegadot=self.Omegadot, gimbal_torque=self.gimbal_torque, spin_torque=self.spin_torque)
