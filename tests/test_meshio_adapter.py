@@ -3,6 +3,7 @@ node order) read back as the FEModes they were made from."""
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import meshio
 import numpy as np
@@ -392,3 +393,58 @@ def test_file_meshio_cannot_read_is_a_read_error(tmp_path):
 def test_missing_file_is_a_read_error(tmp_path):
     with pytest.raises(ReadError, match="no such file"):
         read_meshio(tmp_path / "absent.vtu")
+
+
+# --- the shipped samples, converted from real ccx output --------------------------------------
+
+SAMPLES = Path(__file__).resolve().parents[1] / "sample_meshes"
+PIPE_AREA = np.pi * (0.02**2 - 0.018**2)  # bus.inp: *BEAM SECTION, SECTION=PIPE, 0.02, 0.002
+#: bus.inp's materials and sections, per element set, for the formats without cell data
+BUS_OPTIONS = dict(density={"BUS": 250.0, "PANEL_TOP": 1600.0, "PANEL_BOT": 1600.0,
+                            "BOOM": 2700.0},
+                   thickness=0.01, area=PIPE_AREA)
+
+
+@pytest.fixture(scope="module")
+def ccx():
+    from fe2flex.readers.calculix import read_calculix
+
+    return {name: read_calculix(SAMPLES / "calculix" / f"{name}.frd") for name in ("bus", "beam_hex20r")}
+
+
+@pytest.mark.parametrize("name, source, options, drop_vertex", [
+    ("bus.vtu", "bus", {}, False),
+    ("bus.med", "bus", {}, False),
+    ("bus.msh", "bus", BUS_OPTIONS, True),
+    ("beam.xdmf", "beam_hex20r", {}, False),
+    ("beam.exo", "beam_hex20r", {"density": 7850.0}, False),
+])
+def test_sample_reads_back_as_the_ccx_modes_it_was_made_from(ccx, name, source, options, drop_vertex):
+    if name.endswith(".exo"):
+        pytest.importorskip("netCDF4")
+    fe = read_meshio(SAMPLES / "meshio" / name, **options)
+    want = ccx[source]
+    np.testing.assert_array_equal(fe.points, want.points)
+    np.testing.assert_array_equal(fe.shapes, want.shapes)
+    np.testing.assert_array_equal(fe.frequency, want.frequency)
+    np.testing.assert_array_equal(fe.mode_numbers, want.mode_numbers)
+    blocks = [b for b in want.blocks if not (drop_vertex and b.kind == "vertex")]
+    got = {b.kind: b for b in fe.blocks}
+    assert sorted(got) == sorted(b.kind for b in blocks)
+    for b in blocks:
+        np.testing.assert_array_equal(got[b.kind].connectivity, b.connectivity)
+        np.testing.assert_allclose(got[b.kind].density, b.density, rtol=1e-14)
+
+
+def test_bus_vtu_carries_ccx_eigenvalues_as_field_data(ccx):
+    fe = read_meshio(SAMPLES / "meshio" / "bus.vtu")
+    np.testing.assert_array_equal(fe.eigenvalue, ccx["bus"].eigenvalue)
+
+
+def test_bus_vtu_gives_the_same_mass_L_and_S_as_the_frd(ccx):
+    invariants = pytest.importorskip("fe2flex.invariants")
+    fe = read_meshio(SAMPLES / "meshio" / "bus.vtu")
+    a, b = invariants.integrate(fe), invariants.integrate(ccx["bus"])
+    assert a.mass == pytest.approx(b.mass, rel=1e-14)
+    np.testing.assert_allclose(a.L, b.L, rtol=0, atol=1e-12 * b.mass)
+    np.testing.assert_allclose(a.S, b.S, rtol=0, atol=1e-12 * b.mass)

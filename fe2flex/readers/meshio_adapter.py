@@ -16,7 +16,8 @@ docs/inputs.md, section "Files meshio reads"; this docstring is the short form:
 - densities: the options win over cell data; cell data ``density`` [kg/m^3],
   ``thickness`` [m] (shells), ``area`` [m^2] (beams), or directly
   ``areal_density`` [kg/m^2] / ``line_density`` [kg/m]; vertex cells carry
-  ``mass`` [kg] and optionally ``inertia`` (ne,9) or (ne,3,3) [kg m^2].
+  ``mass`` [kg] (or get it from a per-set density option) and optionally
+  ``inertia`` (ne,9) or (ne,3,3) [kg m^2].
 
 Node order: fe2flex uses meshio's (= VTK's). meshio itself permutes Gmsh's
 tet10/hex20/hex27/wedge15 into it on reading (meshio/gmsh/common.py,
@@ -298,7 +299,10 @@ def _cell_block(mesh, index, meshio_block, sets, points, fmt, start,
     dim = CELL_KINDS[kind][1]
     inertia = None
     if dim == 0:
-        value = _cell_value("mass", None, cell_data, block_sets, ne, ids, where, source)
+        # a per-set density is a point set's mass per point [kg] (CellBlock's unit for
+        # a vertex); one number for all is a material density and leaves points alone
+        option = density if isinstance(density, Mapping) else None
+        value = _cell_value("mass", option, cell_data, block_sets, ne, ids, where, source)
         inertia = _inertia(cell_data.get("inertia"), ne, where, source)
     elif dim == 3:
         value = _cell_value("density", density, cell_data, block_sets, ne, ids, where, source)
@@ -428,3 +432,12 @@ def _positive_fraction(conn, points, kind):
     p = points[conn]
     vol = np.einsum("ij,ij->i", np.cross(p[:, j] - p[:, i], p[:, k] - p[:, i]), p[:, m] - p[:, i])
     return float((vol > 0).mean())
+
+
+def _register():
+    from . import register
+
+    register(SUFFIXES, read_meshio, "meshio: VTU/VTK, XDMF, Gmsh .msh, MED, Exodus")
+
+
+_register()

@@ -1,0 +1,101 @@
+"""What `fe2flex simulate` reports: every number of a run in one JSON-ready dict,
+and its readable form for the terminal. No I/O here."""
+from __future__ import annotations
+
+import numpy as np
+
+from .diagnostics import conservation_checks, linear_range
+
+
+def run_report(model, scenario, traj) -> dict:
+    """The figures of one run: model sizes, scenario, the three conservation
+    checks (drift, threshold, pass), the linear-range check, cost, warnings."""
+    sc = scenario.fitted(model)
+    checks = conservation_checks(traj, model, sc.check_momentum, sc.check_energy)
+    lin = linear_range(traj, model, sc.linear_range)
+    warnings = []
+    if lin is not None and lin.exceeded:
+        warnings.append(lin.message())
+    for m in traj.info.get("messages", []):
+        if m and "success" not in m.lower():
+            warnings.append(f"integrator: {m}")
+    return {
+        "model": {"source": model.source, "n_modes": model.n_modes, "n_wheels": model.n_wheels,
+                  "mass": model.mass},
+        "scenario": sc.to_dict(),
+        "run": {"hypotheses": traj.hypotheses, "formulation": traj.formulation,
+                "integrator": traj.info.get("integrator"), "duration": float(traj.time[-1]),
+                "n_samples": traj.n_samples, "n_rhs": traj.n_rhs, "wall_time": traj.wall_time,
+                "rhs_per_second": traj.n_rhs / traj.wall_time if traj.wall_time > 0 else None},
+        "checks": [c.to_dict() for c in checks],
+        "passed": all(c.passed is not False for c in checks),
+        "linear_range": None if lin is None else lin.to_dict(),
+        "final": {"omega": traj.omega[-1].tolist(), "quaternion": traj.quaternion[-1].tolist(),
+                  "energy": float(traj.energy[-1]), "work": float(traj.work[-1])},
+        "warnings": warnings,
+    }
+
+
+def _verdict(c: dict) -> str:
+    if not c["applies"]:
+        return "n/a (not conserved by this model)"
+    return "PASS" if c["passed"] else "FAIL"
+
+
+def format_report(report: dict) -> str:
+    """The readable summary of ``run_report`` (plus the studies when present)."""
+    r, m = report["run"], report["model"]
+    lines = [f"model: {m['source'] or '(no source)'}: N = {m['n_modes']} modes, K = {m['n_wheels']} wheels",
+             f"run: {r['duration']:.6g} s, {r['hypotheses']}, {r['formulation']}, {r['integrator']}, "
+             f"{r['n_samples']} samples, {r['n_rhs']} RHS evaluations in {r['wall_time']:.3g} s"
+             + (f" ({r['rhs_per_second']:.3g}/s)" if r["rhs_per_second"] else ""),
+             "conservation (relative drift over the run, threshold):"]
+    for c in report["checks"]:
+        lines.append(f"  {c['label']:<11} {c['drift']:10.3e}  (<= {c['threshold']:.1e})  {_verdict(c)}"
+                     f"   |error| {c['absolute']:.3e} {c['units']}, scale {c['scale']:.3e}")
+    lin = report.get("linear_range")
+    if lin is not None:
+        lines.append(f"linear range: largest surface displacement {lin['max_displacement']:.3e} m = "
+                     f"{100 * lin['max_ratio']:.3g} % of {lin['characteristic_length']:.3g} m "
+                     f"(limit {100 * lin['limit']:.0f} %) at t = {lin['time_of_max']:.6g} s")
+    if report.get("truncation"):
+        lines.append("truncation (first n modes against all of them; cumulative effective-mass fractions x, y, z):")
+        lines.append(f"  {'n':>4} {'omega err rad/s':>16} {'relative':>10} {'attitude rad':>13}  "
+                     f"{'mass fraction':>20}  {'inertia fraction':>20}")
+        for row in report["truncation"]:
+            mf = " ".join(f"{x:5.3f}" for x in row["mass_fraction"])
+            rf = " ".join(f"{x:5.3f}" for x in row["inertia_fraction"])
+            lines.append(f"  {row['n']:>4} {row['omega_error']:16.3e} {row['omega_relative']:10.3e} "
+                         f"{row['attitude_error']:13.3e}  {mf:>20}  {rf:>20}")
+    if report.get("compare"):
+        lines.append("simpler models against the full one:")
+        lines.append(f"  {'hypotheses':<15} {'omega err rad/s':>16} {'relative':>10} {'attitude rad':>13}")
+        for row in report["compare"]:
+            if "error" in row:
+                lines.append(f"  {row['hypotheses']:<15} not run: {row['error']}")
+            else:
+                lines.append(f"  {row['hypotheses']:<15} {row['omega_error']:16.3e} {row['omega_relative']:10.3e} "
+                             f"{row['attitude_error']:13.3e}")
+    for w in report.get("notes", []):
+        lines.append(f"note: {w}")
+    for w in report["warnings"]:
+        lines.append(f"WARNING: {w}")
+    lines.append("checks: " + ("all passed" if report["passed"] else "FAILED"))
+    return "\n".join(lines)
+
+
+def jsonable(x):
+    """``x`` with numpy scalars and arrays turned into plain Python for json.dump;
+    inf and nan become strings (JSON has neither)."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if np.isfinite(v) else str(v)
+    if isinstance(x, np.integer):
+        return int(x)
+    return x

@@ -1,0 +1,126 @@
+"""The run loop: a scenario on a model, integrated with scipy's solve_ivp (or the
+compiled DOP853 loop), into a Trajectory with the motor torques, energy, work and
+momenta at every output sample (MODEL.md section 6).
+
+The integration restarts at every time an input profile jumps or kinks (step
+times, ramp ends, table breakpoints): an embedded Runge-Kutta step control meets
+a discontinuity with a cascade of rejected steps and an error it cannot see.
+"""
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import Fe2flexError
+from .inputs import make_drive, make_loads
+from .trajectory import Trajectory
+
+
+class SimulationError(Fe2flexError):
+    """The integrator failed (step size underflow, non-finite state)."""
+
+
+def make_dynamics(model, scenario, hypotheses=None, formulation=None):
+    """The fe2flex.dynamics.Dynamics for a fitted scenario on ``model``."""
+    from ..dynamics import Dynamics
+    return Dynamics(model, drive=make_drive(scenario, model), loads=make_loads(scenario, model),
+                    hypotheses=hypotheses or scenario.hypotheses,
+                    formulation=formulation or scenario.formulation)
+
+
+def initial_state(dyn, scenario) -> np.ndarray:
+    """The flat state y0 of the layout ``dyn.layout`` from the fitted scenario."""
+    ini = scenario.initial
+    lay = dyn.layout
+    parts = {k: np.asarray(ini[k], float) for k in ("position", "velocity", "quaternion", "omega",
+                                                     "gimbal_angle", "gimbal_rate", "wheel_speed")}
+    parts["eps"] = np.asarray(ini["eps"], float)
+    parts["eps_dot"] = np.asarray(ini["eps_dot"], float)
+    parts["work"] = np.zeros(1)
+    return lay.pack(**parts)
+
+
+def _integrate(fun, y0, times, breaks, scenario, method):
+    """States at ``times`` (nt, n) restarting at ``breaks``; (Y, nfev, messages)."""
+    edges = np.concatenate([[0.0], breaks, [scenario.duration]])
+    Y = np.empty((len(times), len(y0)))
+    Y[0] = y0
+    filled = 1
+    y = np.asarray(y0, float)
+    nfev = 0
+    messages = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        sel = np.nonzero((times > a) & (times <= b))[0]
+        te = np.concatenate([times[sel], [b]]) if (not sel.size or times[sel[-1]] < b) else times[sel]
+        if method == "DOP853-compiled":
+            from .compiled import solve_dop853
+            sol = solve_dop853(fun, (a, b), y, te, rtol=scenario.rtol, atol=scenario.atol)
+        else:
+            sol = solve_ivp(fun, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol,
+                            atol=scenario.atol)
+        nfev += int(sol.nfev)
+        if not sol.success:
+            raise SimulationError(f"integration failed at t = {sol.t[-1] if sol.t.size else a:.6g} s: "
+                                  f"{sol.message}")
+        if sol.message and sol.message not in messages:
+            messages.append(str(sol.message))
+        Y[filled:filled + sel.size] = sol.y[:, :sel.size].T
+        filled += sel.size
+        y = sol.y[:, -1]
+        if not np.all(np.isfinite(y)):
+            raise SimulationError(f"non-finite state at t = {b:.6g} s")
+    return Y, nfev, messages
+
+
+def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str | None = None,
+             integrator: str | None = None) -> Trajectory:
+    """Run ``scenario`` (fe2flex.simulation.scenario.Scenario) on ``model``
+    (FlexModel); ``hypotheses``, ``formulation``, ``integrator`` override the
+    scenario's. Returns the Trajectory at the scenario's output times."""
+    sc = scenario.fitted(model)
+    hyp = hypotheses or sc.hypotheses
+    form = formulation or sc.formulation
+    method = integrator or sc.integrator
+    dyn = make_dynamics(model, sc, hypotheses=hyp, formulation=form)
+    lay = dyn.layout
+    y0 = initial_state(dyn, sc)
+    times = sc.output_times
+    fun = dyn.rhs
+    t0 = _time.perf_counter()
+    Y, nfev, messages = _integrate(fun, y0, times, sc.breakpoints(), sc, method)
+    wall = _time.perf_counter() - t0
+    traj = trajectory_from_states(dyn, times, Y)
+    traj.hypotheses, traj.formulation = hyp, form
+    traj.n_rhs, traj.wall_time = nfev, wall
+    traj.info.update(integrator=method, messages=messages, n_modes=lay.N, n_wheels=lay.K,
+                     rtol=sc.rtol, atol=sc.atol)
+    return traj
+
+
+def trajectory_from_states(dyn, times: np.ndarray, Y: np.ndarray) -> Trajectory:
+    """The Trajectory of states Y (nt, n) at ``times``, with the motor torques,
+    energy, work and momenta recomputed from the dynamics at each sample."""
+    lay = dyn.layout
+    nt, K = len(times), lay.K
+    parts = [lay.unpack(y) for y in Y]
+    stack = {k: np.array([p[k] for p in parts]).reshape(nt, -1) for k in parts[0]}
+    gt, st = np.zeros((nt, K)), np.zeros((nt, K))
+    T, V = np.zeros(nt), np.zeros(nt)
+    H, P = np.zeros((nt, 3)), np.zeros((nt, 3))
+    for n, (t, y) in enumerate(zip(times, Y)):
+        acc = dyn.accelerations(t, y)
+        gt[n], st[n] = acc["gimbal_torque"], acc["spin_torque"]
+        T[n], V[n] = dyn.energy(y)
+        P[n], H[n] = dyn.momentum(y)
+    q = stack["quaternion"]
+    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return Trajectory(time=np.asarray(times, float), position=stack["position"], velocity=stack["velocity"],
+                      quaternion=q, omega=stack["omega"], eps=stack["eps"].reshape(nt, lay.N),
+                      eps_dot=stack["eps_dot"].reshape(nt, lay.N),
+                      gimbal_angle=stack["gimbal_angle"].reshape(nt, K),
+                      gimbal_rate=stack["gimbal_rate"].reshape(nt, K),
+                      wheel_speed=stack["wheel_speed"].reshape(nt, K), gimbal_torque=gt, spin_torque=st,
+                      energy=T + V, work=stack["work"].reshape(nt), angular_momentum=H, linear_momentum=P,
+                      kinetic_energy=T)
