@@ -8,11 +8,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 from rerun.chunk import RrdReader
 
-from fe2flex.viz.rerun_log import (TIMELINE, energy_balance_drift, mesh_frame_indices,
-                                   relative_drift, write_rrd)
+from fe2flex.simulation.diagnostics import conservation_checks
+from fe2flex.viz.rerun_log import TIMELINE, drift_series, mesh_frame_indices, write_rrd
 from synthetic_run import SPIN_RATE, make_model, make_trajectory
 
 NT, N, K = 31, 2, 4
@@ -161,24 +160,28 @@ def test_conserving_run_logs_zero_drift(recorded):
         assert np.all(np.array(rec.columns[f"/diagnostics/drift/{q}"]["Scalars:scalars"]) == 0.0), q
 
 
-def test_energy_balance_drift_is_unbalanced_energy_over_peak_energy():
-    # E rises by 3 J while only 1 J of work is done: 2 J unaccounted, peak |E| 13 J
-    e = np.array([10.0, 11.0, 13.0])
-    w = np.array([0.0, 1.0, 1.0])
-    np.testing.assert_allclose(energy_balance_drift(e, w), [0.0, 0.0, 2.0 / 13.0])
+def test_drift_curves_peak_at_the_drift_the_report_judges(tmp_path):
+    model = make_model(N, K)
+    run = make_trajectory(nt=NT, n_modes=N, n_wheels=K)
+    H = run.angular_momentum + np.outer(np.linspace(0, 1e-6, NT), [1.0, -2.0, 0.5])
+    run = replace(run, angular_momentum=H, linear_momentum=run.linear_momentum * (1 + 1e-7 * run.time[:, None]),
+                  energy=run.energy + 1e-5 * np.sin(run.time), work=run.work + 2e-6 * run.time)
+    write_rrd(run, model, tmp_path / "r.rrd")
+    rec = Recording(tmp_path / "r.rrd")
+    checks = {c.name: c for c in conservation_checks(run, model, 1e-9, 1e-8)}
+    for curve, check in (("angular_momentum", "angular_momentum"), ("linear_momentum", "linear_momentum"),
+                         ("energy_balance", "energy")):
+        got = np.array(rec.columns[f"/diagnostics/drift/{curve}"]["Scalars:scalars"])[:, 0]
+        assert got.shape == (NT,)
+        assert np.max(np.abs(got)) == pytest.approx(checks[check].drift, rel=1e-12), curve
+        assert checks[check].drift > 0, curve
 
 
-def test_relative_drift_of_a_vector_is_its_change_over_its_largest_norm():
-    h = np.array([[3.0, 4.0, 0.0], [3.0, 4.0, 0.0], [0.0, 4.0, 3.0]])  # norms 5, 5, 5
-    np.testing.assert_allclose(relative_drift(h), [0.0, 0.0, np.sqrt(18.0) / 5.0])
-    assert np.all(relative_drift(np.zeros((4, 3))) == 0.0)
-
-
-@settings(max_examples=30, deadline=None)
-@given(st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=20), st.floats(1e-3, 1e3))
-def test_relative_drift_does_not_depend_on_the_unit(values, c):
-    x = np.array(values)
-    np.testing.assert_allclose(relative_drift(c * x), relative_drift(x), rtol=1e-9, atol=1e-12)
+def test_energy_balance_curve_is_unbalanced_energy_over_the_energy_scale():
+    # E rises by 3 J while only 1 J of work is done: 2 J unaccounted; the scale
+    # is max_t max(E, |W|) = 13 J (fe2flex.simulation.diagnostics)
+    run = replace(make_trajectory(nt=3), energy=np.array([10.0, 11.0, 13.0]), work=np.array([0.0, 1.0, 1.0]))
+    np.testing.assert_allclose(drift_series(run, make_model())["energy_balance"], [0.0, 0.0, 2.0 / 13.0])
 
 
 def test_model_without_surface_records_no_mesh(tmp_path):
@@ -208,3 +211,19 @@ def test_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
         write_rrd(bad, make_model(N, K), path)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["r.rrd"]
+
+
+def test_recording_carries_a_viewer_layout(tmp_path):
+    write_rrd(make_trajectory(nt=5), make_model(N, K), tmp_path / "r.rrd", application_id="demo-app")
+    reader = RrdReader(tmp_path / "r.rrd")
+    assert [r.application_id for r in reader.recordings()] == ["demo-app"]
+    assert [b.application_id for b in reader.blueprints()] == ["demo-app"]
+
+
+def test_a_series_shorter_than_the_time_axis_is_refused_not_dropped(tmp_path):
+    # rerun's default is to warn and skip data it cannot log; write_rrd makes it raise
+    run = make_trajectory(nt=6)
+    bad = replace(run, energy=run.energy[:-1], work=run.work[:-1])
+    with pytest.raises(ValueError, match="same length"):
+        write_rrd(bad, make_model(N, K, surface=False), tmp_path / "r.rrd")
+    assert list(tmp_path.iterdir()) == []

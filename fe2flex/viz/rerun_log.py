@@ -16,7 +16,7 @@ timeline ``sim_time`` (s) unless marked static:
   ``inputs/gimbal_torque/{j}``, ``inputs/spin_torque/{j}`` (N m);
 - ``diagnostics/energy``, ``diagnostics/work`` (J) and the relative drifts
   ``diagnostics/drift/angular_momentum``, ``.../linear_momentum``,
-  ``.../energy_balance`` (E - E0 - W), see ``relative_drift``;
+  ``.../energy_balance`` (E - E0 - W), see ``drift_series``;
 - ``world/body``: Transform3D, the attitude and the position of O (inertial);
 - ``world/body/surface``: the deformed surface (Mesh3D) at a subsample of the
   output times, displacements magnified by the scale in
@@ -28,9 +28,11 @@ from __future__ import annotations
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from ..atomic import atomic_path
 from ..model import FlexModel
+from ..simulation.diagnostics import conservation_checks, linear_range
 from ..simulation.trajectory import Trajectory
 
 TIMELINE = "sim_time"
@@ -39,23 +41,23 @@ TIMELINE = "sim_time"
 VISIBLE_FRACTION = 0.05
 ARROW_FRACTION = 0.15  # wheel-axis arrow length over the characteristic length
 MAX_MESH_FRAMES = 100
-_TIME_CHUNK = 256  # samples per block when scanning surface displacements
 
 
-def relative_drift(x: np.ndarray) -> np.ndarray:
-    """|x(t) - x(t0)| / max_t |x(t)| for a scalar (nt,) or vector (nt, 3) history;
-    the denominator falls back to 1 when x is identically zero."""
-    x = np.asarray(x, dtype=float)
-    x = x.reshape(len(x), -1)
-    ref = float(np.max(np.linalg.norm(x, axis=1), initial=0.0)) or 1.0
-    return np.linalg.norm(x - x[0], axis=1) / ref
+def drift_series(traj: Trajectory, model: FlexModel) -> dict[str, np.ndarray]:
+    """The relative drifts per output time, (nt,) each: |H(t) - H0| / scale_H,
+    |P(t) - P0| / scale_P and the signed (E - E0 - W) / scale_E, with the scales
+    of fe2flex.simulation.diagnostics, so the peak of each curve is the drift the
+    report judges."""
+    checks = {c.name: c for c in conservation_checks(traj, model, np.inf, np.inf)}
 
+    def rel(err, name):
+        scale = checks[name].scale
+        return err / scale if scale > 0 else np.where(err == 0, 0.0, np.inf)
 
-def energy_balance_drift(energy: np.ndarray, work: np.ndarray) -> np.ndarray:
-    """(E - E0 - W) / max_t |E| (MODEL.md section 6), 1 as denominator if E = 0."""
-    e = np.asarray(energy, dtype=float)
-    ref = float(np.max(np.abs(e), initial=0.0)) or 1.0
-    return (e - e[0] - np.asarray(work, dtype=float)) / ref
+    H, P = traj.angular_momentum, traj.linear_momentum
+    return {"angular_momentum": rel(np.linalg.norm(H - H[0], axis=1), "angular_momentum"),
+            "linear_momentum": rel(np.linalg.norm(P - P[0], axis=1), "linear_momentum"),
+            "energy_balance": rel(traj.energy - traj.energy[0] - traj.work, "energy")}
 
 
 def quaternion_xyzw(q_wxyz: np.ndarray) -> np.ndarray:
@@ -71,17 +73,11 @@ def spin_axes(model: FlexModel, gimbal_angle: np.ndarray) -> np.ndarray:
     return c * w.spin_axis + s * w.transverse_axis
 
 
-def max_surface_displacement(model: FlexModel, eps: np.ndarray) -> float:
-    """Largest |u| = |sum_i eps_i phi_i| over the surface points and all times, m
-    (0 without a surface or modes); scanned in blocks to bound memory."""
-    if model.surface is None or model.n_modes == 0 or len(eps) == 0:
-        return 0.0
-    phi = model.surface.mode_shapes
-    top = 0.0
-    for k in range(0, len(eps), _TIME_CHUNK):
-        u = np.einsum("ti,ipc->tpc", eps[k:k + _TIME_CHUNK], phi)
-        top = max(top, float(np.sqrt(np.max(np.einsum("tpc,tpc->tp", u, u), initial=0.0))))
-    return top
+def max_surface_displacement(traj: Trajectory, model: FlexModel) -> float:
+    """Largest |u| = |sum_i eps_i phi_i| over the surface points and the run, m
+    (0 without a surface or modes): the linear-range check's figure."""
+    lr = linear_range(traj, model)
+    return lr.max_displacement if lr is not None else 0.0
 
 
 def mesh_frame_indices(nt: int, max_frames: int = MAX_MESH_FRAMES) -> np.ndarray:
@@ -112,7 +108,7 @@ def _series(rec, path, t, values, names=None) -> None:
                      columns=rr.Scalars.columns(scalars=values))
 
 
-def _log_time_series(rec, traj: Trajectory) -> None:
+def _log_time_series(rec, traj: Trajectory, model: FlexModel) -> None:
     t = traj.time
     _series(rec, "state/omega", t, traj.omega, ["omega_x", "omega_y", "omega_z"])
     _series(rec, "state/quaternion", t, traj.quaternion, ["w", "x", "y", "z"])
@@ -124,9 +120,8 @@ def _log_time_series(rec, traj: Trajectory) -> None:
             _series(rec, f"{name}/{j}", t, hist[:, j])
     _series(rec, "diagnostics/energy", t, traj.energy)
     _series(rec, "diagnostics/work", t, traj.work)
-    _series(rec, "diagnostics/drift/angular_momentum", t, relative_drift(traj.angular_momentum))
-    _series(rec, "diagnostics/drift/linear_momentum", t, relative_drift(traj.linear_momentum))
-    _series(rec, "diagnostics/drift/energy_balance", t, energy_balance_drift(traj.energy, traj.work))
+    for name, drift in drift_series(traj, model).items():
+        _series(rec, f"diagnostics/drift/{name}", t, drift)
 
 
 def _log_body(rec, traj: Trajectory) -> None:
@@ -145,7 +140,8 @@ def _log_surface(rec, traj: Trajectory, model: FlexModel, scale: float, idx: np.
     rec.log("world/body/surface", rr.Mesh3D.from_fields(triangle_indices=surf.triangles,
                                                          albedo_factor=[170, 180, 200, 255]), static=True)
     ns = len(surf.points)
-    u = np.einsum("ti,ipc->tpc", traj.eps[idx], surf.mode_shapes) if model.n_modes else 0.0
+    N = traj.eps.shape[1]  # as linear_range: the run's modes are the model's first N
+    u = np.einsum("ti,ipc->tpc", traj.eps[idx], surf.mode_shapes[:N]) if N else 0.0
     verts = np.broadcast_to(surf.points + scale * u, (len(idx), ns, 3))
     rec.send_columns("world/body/surface", indexes=[rr.TimeColumn(TIMELINE, duration=traj.time[idx])],
                      columns=rr.Mesh3D.columns(vertex_positions=verts.reshape(-1, 3)).partition([ns] * len(idx)))
@@ -161,6 +157,26 @@ def _log_wheels(rec, traj: Trajectory, model: FlexModel, length: float) -> None:
     rec.send_columns("world/body/wheels/spin", indexes=[rr.TimeColumn(TIMELINE, duration=traj.time)],
                      columns=rr.Arrows3D.columns(vectors=s.reshape(-1, 3),
                                                  origins=origins.reshape(-1, 3)).partition([K] * nt))
+
+
+def default_blueprint(traj: Trajectory) -> rrb.Blueprint:
+    """The viewer layout saved with the recording: the 3-D body beside tabs of
+    time series (one plot per quantity, so units never share an axis)."""
+    plots = [rrb.TimeSeriesView(origin="state/omega", name="omega (rad/s)"),
+             rrb.TimeSeriesView(origin="state/quaternion", name="quaternion [w x y z]")]
+    if traj.eps.shape[1]:
+        plots.append(rrb.TimeSeriesView(origin="state/eps", name="eps"))
+    if traj.gimbal_angle.shape[1]:
+        plots += [rrb.TimeSeriesView(origin="state/gimbal_angle", name="gimbal angle (rad)"),
+                  rrb.TimeSeriesView(origin="state/wheel_speed", name="wheel speed (rad/s)"),
+                  rrb.TimeSeriesView(origin="inputs", name="motor torques (N m)")]
+    plots += [rrb.TimeSeriesView(origin="diagnostics", contents=["$origin/energy", "$origin/work"],
+                                 name="E and W (J)"),
+              rrb.TimeSeriesView(origin="diagnostics/drift", name="relative drift of H, P, E - E0 - W")]
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Vertical(rrb.Spatial3DView(origin="world", name="spacecraft"),
+                     rrb.TextLogView(origin="info", name="info"), row_shares=[4, 1]),
+        rrb.Tabs(*plots)), collapse_panels=True)
 
 
 def default_displacement_scale(model: FlexModel, max_displacement: float) -> float:
@@ -181,30 +197,44 @@ def write_rrd(traj: Trajectory, model: FlexModel, path, displacement_scale: floa
     ``max_mesh_frames`` times. Returns the scale used, None without a surface.
     Open the result with ``rerun OUT.rrd``.
     """
-    scale, top = None, max_surface_displacement(model, traj.eps)
+    scale, top = None, max_surface_displacement(traj, model)
     if model.surface is not None:
         scale = (float(displacement_scale) if displacement_scale is not None
                  else default_displacement_scale(model, top))
-    with atomic_path(path) as tmp:
-        rec = rr.RecordingStream(application_id)
-        rec.save(tmp)
-        try:
-            rec.send_recording_name(f"{model.source or 'model'} ({traj.hypotheses}, {traj.formulation})")
-            _log_time_series(rec, traj)
-            _log_body(rec, traj)
-            if model.n_wheels:
-                _log_wheels(rec, traj, model, ARROW_FRACTION * characteristic_length(model))
-            if scale is not None and traj.n_samples:
-                idx = mesh_frame_indices(traj.n_samples, max_mesh_frames)
-                _log_surface(rec, traj, model, scale, idx)
-                rec.log("info/displacement_scale", rr.Scalars(scale), static=True)
-                rec.log("info/log", rr.TextLog(
-                    f"surface displacements drawn x{scale:.4g} (largest |u| over the run "
-                    f"{top:.4g} m, characteristic length "
-                    f"{characteristic_length(model):.4g} m)", level="INFO"), static=True)
-        finally:
-            # The file sink writes from a background thread: flush, then close the
-            # file (footer included) before atomic_path renames it.
-            rec.flush()
-            rec.disconnect()
+    strict = rr.strict_mode()
+    # Strict: data rerun cannot log raises instead of warning, so a recording
+    # with a silently missing entity never gets renamed into place.
+    rr.set_strict_mode(True)
+    try:
+        with atomic_path(path) as tmp:
+            _record(traj, model, tmp, scale, top, application_id, max_mesh_frames)
+    finally:
+        rr.set_strict_mode(strict)
     return scale
+
+
+def _record(traj: Trajectory, model: FlexModel, path, scale: float | None, top: float,
+            application_id: str, max_mesh_frames: int) -> None:
+    """Log everything into a fresh recording saved at ``path``; the file is
+    complete (flushed, footer written, closed) when this returns."""
+    rec = rr.RecordingStream(application_id)
+    rec.save(path, default_blueprint=default_blueprint(traj))
+    try:
+        rec.send_recording_name(f"{model.source or 'model'} ({traj.hypotheses}, {traj.formulation})")
+        _log_time_series(rec, traj, model)
+        _log_body(rec, traj)
+        if model.n_wheels:
+            _log_wheels(rec, traj, model, ARROW_FRACTION * characteristic_length(model))
+        if scale is not None and traj.n_samples:
+            idx = mesh_frame_indices(traj.n_samples, max_mesh_frames)
+            _log_surface(rec, traj, model, scale, idx)
+            rec.log("info/displacement_scale", rr.Scalars(scale), static=True)
+            rec.log("info/log", rr.TextLog(
+                f"surface displacements drawn x{scale:.4g} (largest |u| over the run "
+                f"{top:.4g} m, characteristic length "
+                f"{characteristic_length(model):.4g} m)", level="INFO"), static=True)
+    finally:
+        # The file sink writes from a background thread: flush, then close the
+        # file (footer included) before atomic_path renames it.
+        rec.flush()
+        rec.disconnect()
