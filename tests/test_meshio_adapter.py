@@ -8,6 +8,8 @@ from pathlib import Path
 import meshio
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from fe2flex.errors import ReadError
 from fe2flex.fem.mesh import CELL_KINDS
@@ -143,6 +145,13 @@ def test_gmsh_hex20_in_gmsh_node_order_is_read_in_vtk_order(tmp_path):
         np.testing.assert_array_equal(fe.points[node], 0.5 * (fe.points[conn[a]] + fe.points[conn[b]]))
 
 
+def test_mixed_quadratic_xdmf_error_says_what_meshio_reads(tmp_path):
+    mesh, phi = _sample_mesh()
+    with pytest.raises(ReadError) as e:
+        read_meshio(_written(tmp_path, mesh, ".xdmf"), frequencies=[3.0, 7.5])
+    _one_line(e, "meshio cannot read it", "one block per file")
+
+
 def test_xdmf_single_topology_round_trip(tmp_path):
     # meshio's mixed-topology XDMF reader knows linear cells and triangle6 only,
     # so a hex20 mesh goes as one topology.
@@ -205,6 +214,18 @@ def _assert_same_modes(fe, reference, n_blocks=None):
 def test_mode_name_convention_recognises(name, number):
     m = MODE_NAME.match(name)
     assert m is not None and int(m["number"]) == number
+
+
+@given(prefix=st.sampled_from(["mode", "Mode", "MODE", "phi", "eigenvector", "eigen_mode",
+                                "DISP_MODE", "mode shape"]),
+       sep=st.sampled_from(["", "_", " ", "-", "__"]), number=st.integers(0, 10**6),
+       zeros=st.integers(0, 3),
+       hz=st.one_of(st.none(), st.floats(1e-9, 1e9, allow_nan=False, allow_infinity=False)))
+def test_mode_name_convention_reads_back_number_and_frequency(prefix, sep, number, zeros, hz):
+    name = f"{prefix}{sep}{'0' * zeros}{number}" + ("" if hz is None else f"_{hz!r}Hz")
+    m = MODE_NAME.match(name)
+    assert m is not None and int(m["number"]) == number
+    assert (m["hz"] is None) if hz is None else float(m["hz"]) == hz
 
 
 @pytest.mark.parametrize("name", ["displacement", "mode", "model_1", "mode_1_x", "stress_1"])

@@ -111,7 +111,11 @@ def _read_mesh(source):
     # calls sys.exit on a file that is not XML.
     except (Exception, SystemExit) as exc:
         text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise ReadError(f"{source}: meshio cannot read it: {text}") from exc
+        hint = ""
+        if source.lower().endswith((".xdmf", ".xmf")):
+            hint = (" (meshio reads mixed-topology XDMF of linear cells and triangle6 only, "
+                    "without vertex cells: write one block per file)")
+        raise ReadError(f"{source}: meshio cannot read it: {text}{hint}") from exc
 
 
 def _format_of(source):
