@@ -469,3 +469,13 @@ def test_bus_vtu_gives_the_same_mass_L_and_S_as_the_frd(ccx):
     assert a.mass == pytest.approx(b.mass, rel=1e-14)
     np.testing.assert_allclose(a.L, b.L, rtol=0, atol=1e-12 * b.mass)
     np.testing.assert_allclose(a.S, b.S, rtol=0, atol=1e-12 * b.mass)
+
+
+def test_extracting_bus_vtu_gives_the_model_of_the_frd(ccx):
+    extract = pytest.importorskip("fe2flex.extract")
+    a, _ = extract.extract(SAMPLES / "meshio" / "bus.vtu", origin="fe")
+    b, _ = extract.extract(SAMPLES / "calculix" / "bus.frd", origin="fe")
+    assert a.mass == pytest.approx(b.mass, rel=1e-14)
+    np.testing.assert_array_equal(a.frequency, b.frequency)
+    np.testing.assert_allclose(a.L, b.L, rtol=0, atol=1e-12 * b.mass)
+    np.testing.assert_allclose(a.S, b.S, rtol=0, atol=1e-12 * b.mass)
