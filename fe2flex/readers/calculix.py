@@ -190,7 +190,7 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
                    mode_numbers=np.array([m.number for m in frd.modes]), source=str(path),
                    constrained=constrained,
                    extra={"dat": dat, "deck": str(deck_path), "node_ids": ids,
-                          "frd_binary": frd.binary, "frd_double": frd.double,
+                          "elsets": dk.elsets, "mass_normalised": True, "frd_binary": frd.binary, "frd_double": frd.double,
                           "element_types": {eid: t for eid, (t, _) in dk.elements.items()}})
 
 

@@ -1,0 +1,422 @@
+"""`extract`: FE modal output -> FlexModel (MODEL.md section 2) and a report.
+
+Pipeline: reader (by suffix, fe2flex.readers) -> units to SI -> one Gram-matrix
+integration about the FE origin (fe2flex.invariants) -> rigid-body modes
+recognised and removed -> mode selection -> modal stiffness/damping -> surface
+mesh -> origin/axes (exact transformation rules, FlexModel.translated/rotated) ->
+cross-check against the solver's own figures (CalculiX .dat) when present.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import ReadError
+from .fem.geometry import element_mass_matrices
+from .fem.mass import apply_mass
+from .fem.mesh import CellBlock, FEModes
+from .fem.quadrature import gauss_hex, tetrahedron_rule
+from .invariants import integrate, largest_off_diagonal, modal_stiffness_damping, rigid_body_fit
+from .model import FlexModel, SurfaceMesh
+
+UNITS = ("SI", "mm-t-s")
+#: mm-t-s -> SI factors: length, mass, and density per cell dimension (3 solid
+#: t/mm^3, 2 shell t/mm^2, 1 beam t/mm, 0 point mass t)
+_MM = dict(length=1e-3, mass=1e3, density={3: 1e12, 2: 1e9, 1: 1e6, 0: 1e3}, inertia=1e-3)
+
+#: a mode is rigid when the rigid-motion fit explains this share of its modal mass ...
+RIGID_FIT = 0.99
+#: ... and |eigenvalue| is below this fraction of the first flexible one's
+RIGID_EIGENVALUE = 1e-4
+
+
+@dataclass
+class ExtractReport:
+    """What extract did and how its figures compare with the solver's.
+
+    rigid_modes: [(solver mode number, rigid-fit fraction, eigenvalue (rad/s)^2)]
+    removed; kept_modes: solver mode numbers in the model; dropped_modes: removed by
+    --modes / --max-frequency; largest_off_diagonal: of the modal mass matrix
+    (relative); modal_mass_deviation: max |m_ii - 1| for mass-normalised modes;
+    crosscheck: {name: (fe2flex, solver, relative difference)}; warnings."""
+
+    source: str
+    units: str
+    n_modes_read: int
+    rigid_modes: list = field(default_factory=list)
+    kept_modes: list = field(default_factory=list)
+    dropped_modes: list = field(default_factory=list)
+    largest_off_diagonal: float = 0.0
+    modal_mass_deviation: float | None = None
+    crosscheck: dict = field(default_factory=dict)
+    ccx_convention: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    model: FlexModel | None = None
+
+    def summary(self) -> str:
+        """`fe2flex inspect`'s summary of the model plus what extract removed and checked."""
+        from .summary import format_summary
+        out = [format_summary(self.model)] if self.model is not None else []
+        out.append(f"read {self.n_modes_read} modes ({self.units} input)")
+        if self.rigid_modes:
+            out.append("rigid-body modes removed: " + ", ".join(
+                f"{n} (fit {f:.4f}, eigenvalue {e:.3g})" for n, f, e in self.rigid_modes))
+        if self.dropped_modes:
+            out.append("modes left out by selection: " + _ranges(self.dropped_modes))
+        out.append("modes kept (solver numbers): " + (_ranges(self.kept_modes) or "none"))
+        out.append(f"modal mass: largest off-diagonal {self.largest_off_diagonal:.2e} relative"
+                   + ("" if self.modal_mass_deviation is None
+                      else f", max |m_ii - 1| = {self.modal_mass_deviation:.2e}"))
+        if self.crosscheck:
+            out.append("cross-check against the solver (fe2flex | solver | relative difference):")
+            for k, (a, b, r) in self.crosscheck.items():
+                out.append(f"   {k:38s} {_fmt(a):>14s} {_fmt(b):>14s}  {r:.2e}")
+        for w in self.warnings:
+            out.append(f"warning: {w}")
+        return "\n".join(out)
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else f"{x:.7g}"
+
+
+def _ranges(nums) -> str:
+    nums = sorted(int(n) for n in nums)
+    out, i = [], 0
+    while i < len(nums):
+        j = i
+        while j + 1 < len(nums) and nums[j + 1] == nums[j] + 1:
+            j += 1
+        out.append(str(nums[i]) if i == j else f"{nums[i]}-{nums[j]}")
+        i = j + 1
+    return ",".join(out)
+
+
+def parse_modes(spec) -> list[int]:
+    """'1-12,15' -> [1, ..., 12, 15] (1-based solver mode numbers); lists pass through."""
+    if spec is None:
+        return None
+    if not isinstance(spec, str):
+        return [int(x) for x in spec]
+    out = []
+    for part in spec.replace(" ", "").split(","):
+        if not part:
+            continue
+        a, _, b = part.partition("-")
+        try:
+            lo, hi = int(a), int(b or a)
+        except ValueError:
+            raise ReadError(f"--modes {spec!r}: {part!r} is not a number or a range a-b") from None
+        if lo < 1 or hi < lo:
+            raise ReadError(f"--modes {spec!r}: bad range {part!r} (1-based, a <= b)")
+        out += list(range(lo, hi + 1))
+    return out
+
+
+def to_si(fe: FEModes, units: str) -> FEModes:
+    """The same mesh in SI units (shapes untouched: see _normalise_mm_modes)."""
+    if units == "SI":
+        return fe
+    if units != "mm-t-s":
+        raise ReadError(f"--units {units!r}: expected one of {', '.join(UNITS)}")
+    blocks = [replace(b, density=b.density * _MM["density"][b.dimension],
+                      inertia=None if b.inertia is None else b.inertia * _MM["inertia"])
+              for b in fe.blocks]
+    return replace(fe, points=fe.points * _MM["length"], blocks=blocks)
+
+
+def _subset(fe: FEModes, ids: set) -> FEModes:
+    """The cells whose element ids are in ``ids``, with no modes (for mass checks)."""
+    blocks = []
+    for b in fe.blocks:
+        keep = np.isin(b.ids, list(ids))
+        if keep.any():
+            blocks.append(CellBlock(b.kind, b.connectivity[keep], b.density[keep], b.ids[keep],
+                                    b.sets[keep], None if b.inertia is None else b.inertia[keep]))
+    return FEModes(fe.points, blocks, np.zeros((0, fe.points.shape[0], 3)), np.zeros(0), source=fe.source)
+
+
+def _ccx_rule(etype: str):
+    """The mass rule ccx 2.20 uses where it is not fe2flex's exact one: C3D20R with
+    2x2x2 Gauss points, C3D10 with the 4-point (degree 2) rule."""
+    if etype == "C3D20R":
+        return gauss_hex(2)
+    if etype == "C3D10":
+        return tetrahedron_rule(2)
+    return None
+
+
+def mass_times(fe: FEModes, Z: np.ndarray, solver_rules: bool = False) -> np.ndarray:
+    """Ms Z (n, k) for nodal fields Z (n, k): the consistent scalar mass matrix of
+    fe.invariants' quadrature applied to arbitrary nodal vectors (kg x Z's units).
+    solver_rules: integrate C3D20R / C3D10 cells with ccx's own (reduced) mass rules
+    (fe.extra["element_types"]), to reproduce ccx's printed figures."""
+    Z = np.ascontiguousarray(Z, dtype=float)
+    Y = np.zeros_like(Z)
+    types = (fe.extra or {}).get("element_types", {}) if solver_rules else {}
+    for b in fe.blocks:
+        names = np.array([types.get(int(e), "") for e in b.ids]) if types else np.full(len(b.ids), "")
+        for name in np.unique(names):
+            sel = names == name
+            conn = np.ascontiguousarray(b.connectivity[sel])
+            Me = element_mass_matrices(b.kind, fe.points[conn], b.density[sel], b.ids[sel],
+                                       rule=_ccx_rule(name) if name else None)
+            apply_mass(conn, Me, Z, Y)
+    return Y
+
+
+# -- surface for pictures -------------------------------------------------------
+#: faces of each solid kind by corner positions in VTK order (outward normals)
+_FACES = {
+    "tet": [(0, 2, 1), (0, 1, 3), (1, 2, 3), (0, 3, 2)],
+    "hex": [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)],
+    "wedge": [(0, 2, 1), (3, 4, 5), (0, 1, 4, 3), (1, 2, 5, 4), (2, 0, 3, 5)],
+    "pyramid": [(0, 3, 2, 1), (0, 1, 4), (1, 2, 4), (2, 3, 4), (3, 0, 4)],
+}
+
+
+def surface_mesh(fe: FEModes) -> SurfaceMesh:
+    """Outer surface triangles: faces of solids used by one element only, and the
+    shells' own cells (quads split in two); beams and point masses are left out.
+    Points and shapes in fe's coordinates (corner nodes only)."""
+    count: dict = {}
+    tris = []
+    for b in fe.blocks:
+        fam = b.kind.rstrip("0123456789")
+        if fam in _FACES:
+            for face in _FACES[fam]:
+                f = b.connectivity[:, face]
+                for row in f:
+                    key = tuple(sorted(row))
+                    count[key] = (count.get(key, (0, row))[0] + 1, row)
+        elif b.kind in ("tri3", "tri6"):
+            tris.append(b.connectivity[:, :3])
+        elif b.kind in ("quad4", "quad8", "quad9"):
+            q = b.connectivity[:, :4]
+            tris += [q[:, [0, 1, 2]], q[:, [0, 2, 3]]]
+    for c, row in count.values():
+        if c == 1:
+            row = np.asarray(row)
+            tris.append(row[[0, 1, 2]][None] if len(row) == 3 else np.array([row[[0, 1, 2]], row[[0, 2, 3]]]))
+    if not tris:
+        return SurfaceMesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=int), np.zeros((fe.n_modes, 0, 3)))
+    T = np.concatenate(tris).astype(np.int64)
+    used, inv = np.unique(T, return_inverse=True)
+    return SurfaceMesh(fe.points[used], inv.reshape(T.shape), fe.shapes[:, used, :])
+
+
+# -- the pipeline ------------------------------------------------------------------
+def _rigid_modes(fe: FEModes, fit, warnings: list) -> np.ndarray:
+    lam = fe.eigenvalue if fe.eigenvalue is not None else (2 * np.pi * fe.frequency) ** 2
+    lam = np.abs(np.asarray(lam, dtype=float))
+    flexible = fit.fraction < 0.5
+    ref = lam[flexible].min() if flexible.any() else lam.max(initial=0.0)
+    small = lam <= RIGID_EIGENVALUE * ref if ref > 0 else np.ones_like(lam, dtype=bool)
+    rigid = small & (fit.fraction >= RIGID_FIT)
+    for i in np.flatnonzero(small & ~rigid):
+        warnings.append(f"mode {int(fe.mode_numbers[i])} has eigenvalue {lam[i]:.3g} (rad/s)^2, near "
+                        f"zero, but a rigid motion explains only {fit.fraction[i]:.3f} of it: a mechanism? kept")
+    for i in np.flatnonzero(~small & (fit.fraction >= RIGID_FIT)):
+        warnings.append(f"mode {int(fe.mode_numbers[i])} looks like a rigid motion (fit {fit.fraction[i]:.4f}) "
+                        f"but its frequency {fe.frequency[i]:.4g} Hz is not near zero: kept")
+    return rigid
+
+
+def _plausibility(mass: float, units: str, fe: FEModes, warnings: list) -> None:
+    if units == "SI" and mass < 1e-3:
+        warnings.append(f"total mass {mass:.3g} kg looks implausible for SI input "
+                        f"(an mm-t-s deck? then use --units mm-t-s)")
+    if units == "mm-t-s" and mass > 1e7:
+        warnings.append(f"total mass {mass:.3g} kg looks implausible for mm-t-s input "
+                        f"(an SI deck? then use --units SI)")
+    for b in fe.blocks:
+        if b.dimension == 3 and b.density.size:
+            rho = float(np.median(b.density))
+            if not (1.0 <= rho <= 1e5):
+                warnings.append(f"{b.kind} cells: density {rho:.3g} kg/m^3 in SI is implausible for a solid")
+
+
+def extract(path, deck=None, density=None, thickness=None, area=None, origin="com", axes=None,
+            modes=None, max_frequency=None, damping_ratio=0.0, units="SI", surface=True,
+            progress: Callable[[str, float], None] | None = None):
+    """Read FE modal output at ``path`` and integrate its invariants -> (FlexModel, ExtractReport).
+
+    density / thickness / area: a number for every element set or {SET: value}, in the
+    input's units. origin: "com" (the undeformed centre of mass: c0 = 0), "fe" (the
+    FE coordinate origin) or a point (3,) in FE coordinates (input units). axes:
+    (3,3) proper rotation, rows = body axes in FE coordinates. modes: "1-12,15" or a
+    list of 1-based solver mode numbers; max_frequency Hz; damping_ratio: one value
+    or one per kept mode. units: "SI" or "mm-t-s" (converted to SI). The model is SI."""
+    from .readers import read
+    say = progress or (lambda stage, frac: None)
+    if units not in UNITS:
+        raise ReadError(f"--units {units!r}: expected one of {', '.join(UNITS)}")
+    opts = {k: v for k, v in dict(deck=deck, density=density, thickness=thickness, area=area).items()
+            if v is not None}
+    say("reading", 0.0)
+    fe_in = read(path, **opts)
+    if fe_in.n_modes == 0:
+        raise ReadError(f"{path}: no modes found")
+    fe = to_si(fe_in, units)
+    warnings: list = []
+    report = ExtractReport(source=str(path), units=units, n_modes_read=fe.n_modes, warnings=warnings)
+
+    say("integrating", 0.2)
+    inv = integrate(fe)                          # about the FE origin, FE axes
+    _plausibility(inv.mass, units, fe, warnings)
+    mi = np.diag(inv.modal_mass)
+    bad = np.flatnonzero(mi <= 1e-12 * mi.max(initial=0.0))
+    if bad.size:
+        raise ReadError(f"{path}: mode {int(fe.mode_numbers[bad[0]])} has modal mass {mi[bad[0]]:.3g}: "
+                        "no mass moves in it")
+    # mass-normalised mm-t-s modes carry t^-1/2: as kg^-1/2 they are 1/sqrt(1000) of the number
+    scale = np.ones(fe.n_modes)
+    normalised = (fe.extra or {}).get("mass_normalised")
+    if normalised is None:  # not said by the reader: judge by the numbers
+        normalised = bool(np.all(np.abs(mi / _MM["mass"] - 1.0) < 5e-2))
+    if units == "mm-t-s" and normalised:
+        scale[:] = 1.0 / np.sqrt(_MM["mass"])
+    fit = rigid_body_fit(inv)
+    rigid = _rigid_modes(fe, fit, warnings)
+    numbers = np.asarray(fe.mode_numbers)
+    report.rigid_modes = [(int(numbers[i]), float(fit.fraction[i]),
+                           float(np.nan if fe.eigenvalue is None else fe.eigenvalue[i]))
+                          for i in np.flatnonzero(rigid)]
+    keep = ~rigid
+    wanted = parse_modes(modes)
+    if wanted is not None:
+        unknown = sorted(set(wanted) - set(numbers.tolist()))
+        if unknown:
+            raise ReadError(f"--modes: mode {unknown[0]} is not in {path} (it has {_ranges(numbers)})")
+        for n in sorted(set(wanted) & {r[0] for r in report.rigid_modes}):
+            warnings.append(f"mode {n} was asked for but is a rigid-body mode: removed")
+        keep &= np.isin(numbers, wanted)
+    if max_frequency is not None:
+        keep &= fe.frequency <= float(max_frequency)
+    report.dropped_modes = [int(n) for n, k, r in zip(numbers, keep, rigid) if not k and not r]
+    idx = np.flatnonzero(keep)
+    report.kept_modes = [int(n) for n in numbers[idx]]
+
+    zeta = np.asarray(damping_ratio, dtype=float).reshape(-1)
+    if zeta.size not in (1, idx.size):
+        raise ReadError(f"--damping-ratio: {zeta.size} values for {idx.size} kept modes")
+    if np.any(zeta < 0) or not np.all(np.isfinite(zeta)):
+        raise ReadError("--damping-ratio: values must be finite and >= 0")
+    k, c = modal_stiffness_damping(fe.frequency, inv.modal_mass, 0.0)
+    model = FlexModel(mass=inv.mass, first_moment=inv.first_moment, inertia=inv.inertia,
+                      frequency=fe.frequency, modal_mass=inv.modal_mass, modal_stiffness=k,
+                      modal_damping=c, L=inv.L, S=inv.S, G=inv.G, P=inv.P, H=inv.H,
+                      source=str(path),
+                      surface=surface_mesh(fe) if surface else None).scaled_modes(scale)
+    full = model
+    model = model.select_modes(idx)
+    k, c = modal_stiffness_damping(model.frequency, model.modal_mass, zeta if zeta.size > 1 else zeta[0])
+    model = replace(model, modal_stiffness=k, modal_damping=c)
+    report.largest_off_diagonal = largest_off_diagonal(model.modal_mass)
+    if model.n_modes and (normalised or np.all(np.abs(np.diag(model.modal_mass) - 1) < 5e-2)):
+        report.modal_mass_deviation = float(np.abs(model.modal_mass - np.eye(model.n_modes)).max())
+
+    say("cross-checking", 0.7)
+    _crosscheck(fe, full, scale, units, report)
+
+    say("frame", 0.9)
+    if isinstance(origin, str) and origin.lower() == "com":
+        model = model.translated(model.centre_of_mass)
+    elif isinstance(origin, str) and origin.lower() == "fe":
+        pass
+    else:
+        try:
+            o = np.asarray(origin, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            raise ReadError(f"--origin {origin!r}: expected com, fe or X,Y,Z") from None
+        model = model.translated(o * (_MM["length"] if units == "mm-t-s" else 1.0))
+    if axes is not None:
+        A = np.asarray(axes, dtype=float).reshape(3, 3)
+        if np.abs(A @ A.T - np.eye(3)).max() > 1e-9 or np.linalg.det(A) < 0:
+            raise ReadError("--axes: rows must be orthonormal with determinant +1")
+        model = model.rotated(A)
+    report.model = model
+    say("done", 1.0)
+    return model, report
+
+
+def ccx_participation(fe: FEModes, scale=None) -> tuple[np.ndarray, np.ndarray]:
+    """Participation factors in CalculiX's convention (N,3) and (N,3): z^T M x_j over
+    the unconstrained dofs only, z the unit translations and the rotations e x r
+    about the FE coordinate origin (fe.constrained marks the *BOUNDARY dofs).
+    In SI for an SI fe (kg^1/2 and kg^1/2 m for mass-normalised modes)."""
+    N, n = fe.n_modes, fe.points.shape[0]
+    Phi = fe.shapes.transpose(1, 0, 2).reshape(n, 3 * N)
+    Y = mass_times(fe, Phi, solver_rules=True).reshape(n, N, 3)           # (Ms phi_j) per node, per direction
+    free = np.ones((n, 3)) if fe.constrained is None else (~fe.constrained).astype(float)
+    Yf = Y * free[:, None, :]
+    L = Yf.sum(axis=0)
+    S = np.einsum("na,njb,abc->jc", fe.points, Yf, _eps())  # sum (r x (Ms phi)) . e_c ...
+    if scale is not None:
+        L, S = L * scale[:, None], S * scale[:, None]
+    return L, S
+
+
+def _eps():
+    e = np.zeros((3, 3, 3))
+    e[0, 1, 2] = e[1, 2, 0] = e[2, 0, 1] = 1.0
+    e[0, 2, 1] = e[2, 1, 0] = e[1, 0, 2] = -1.0
+    return e
+
+
+def _crosscheck(fe: FEModes, full: FlexModel, scale, units, report: ExtractReport) -> None:
+    dat = fe.extra.get("dat") if fe.extra else None
+    if dat is None:
+        return
+    mm = units == "mm-t-s"
+    s_mass = _MM["mass"] if mm else 1.0
+    s_len = _MM["length"] if mm else 1.0
+    cc = report.crosscheck
+    # EMAS: mass, centre of gravity, second moments of the set ccx printed them for
+    elsets = fe.extra.get("elsets", {})
+    for name, e in dat.emas.items():
+        ids = set(elsets.get(name, ()))
+        if not ids:
+            continue
+        inv = integrate(_subset(fe, ids))
+        m = inv.mass
+        cc[f"EMAS {name} mass kg"] = (m, e["mass"] * s_mass, _rel(m, e["mass"] * s_mass))
+        if "cog" in e:
+            cog = inv.first_moment / m
+            ref = e["cog"] * s_len
+            size = np.ptp(fe.points, axis=0).max()
+            cc[f"EMAS {name} centre of gravity m"] = (None, None, float(np.abs(cog - ref).max() / size))
+            report.ccx_convention.setdefault("emas", {})[name] = dict(mass=m, cog=cog, ref_mass=e["mass"] * s_mass,
+                                                                     ref_cog=ref)
+    if dat.participation is None:
+        return
+    L, S = ccx_participation(fe, scale)
+    s_part = np.sqrt(s_mass)
+    refL = dat.participation[:, :3] * s_part
+    refS = dat.participation[:, 3:] * s_part * s_len
+    pos = {int(n): i for i, n in enumerate(dat.mode_numbers)}
+    rows = [(i, pos[int(n)]) for i, n in enumerate(fe.mode_numbers) if int(n) in pos]
+    if not rows:
+        return
+    a, b = np.array(rows).T
+    report.ccx_convention.update(L=L[a], S=S[a], ref_L=refL[b], ref_S=refS[b], mode_numbers=fe.mode_numbers[a])
+    cc["participation L (ccx convention)"] = (None, None, _relmat(L[a], refL[b]))
+    cc["participation S about FE origin (ccx conv.)"] = (None, None, _relmat(S[a], refS[b]))
+    # the whole-body figures (equal to ccx's for a free-free model)
+    cc["participation L (whole body)"] = (None, None, _relmat(full.L[a], refL[b]))
+    if dat.total_effective_mass is not None:
+        free = np.ones((fe.points.shape[0], 3)) if fe.constrained is None else (~fe.constrained).astype(float)
+        # ccx's "total effective mass": z^T M z with z the unit translation on free dofs
+        Mf = (free * mass_times(fe, free, solver_rules=True)).sum(axis=0)
+        ref = dat.total_effective_mass[:3] * s_mass
+        cc["total effective mass (free dofs) kg"] = (float(Mf[0]), float(ref[0]), _relmat(Mf, ref))
+
+
+def _rel(a, b) -> float:
+    return float(abs(a - b) / max(abs(b), 1e-300))
+
+
+def _relmat(a, b) -> float:
+    return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
