@@ -1,0 +1,90 @@
+"""Per-element geometry: the weighted measure dx = density |det J| w at each quadrature point.
+
+|det J| is, for solids, the determinant of the 3x3 Jacobian dx/dxi; for shells
+(mid-surface cells) the norm of the cross product of the two tangent vectors; for
+beams the norm of the tangent; for vertex cells dx is the lumped mass itself. The
+density is per unit of the element's own measure (kg/m^3, kg/m^2 = rho t, kg/m =
+rho A, kg; see fe2flex.fem.mesh.CellBlock), so dx is in kg.
+
+An element whose measure is not positive at some quadrature point raises
+ReadError naming the element's id and kind: a solid with det J < 0 is inverted
+(its node order is mirrored or tangled), one with det J ~ 0 (relative to its size
+cubed) degenerate; a shell or beam with a vanishing tangent measure is degenerate.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ReadError
+from .elements import ELEMENTS, Element
+
+#: relative size below which an element measure counts as zero: |det J| <= TOL h^dim
+#: with h the element's largest coordinate extent
+DEGENERATE_TOL = 1e-12
+
+
+def _det3(J: np.ndarray) -> np.ndarray:
+    return (J[..., 0, 0] * (J[..., 1, 1] * J[..., 2, 2] - J[..., 1, 2] * J[..., 2, 1])
+            - J[..., 0, 1] * (J[..., 1, 0] * J[..., 2, 2] - J[..., 1, 2] * J[..., 2, 0])
+            + J[..., 0, 2] * (J[..., 1, 0] * J[..., 2, 1] - J[..., 1, 1] * J[..., 2, 0]))
+
+
+def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Signed det J (solids) or tangent measure (shells, beams) at ``points`` (q, dim)
+    for elements with node coordinates X (ne, nn, 3) m: (ne, q), m^dim per reference unit."""
+    _, dN = element.shape(points)                     # (q, nn, dim)
+    J = np.einsum("ean,qad->eqnd", X, dN, optimize=True)   # (ne, q, 3, dim) dx_n/dxi_d
+    if element.dim == 3:
+        return _det3(J)
+    if element.dim == 2:
+        return np.linalg.norm(np.cross(J[..., 0], J[..., 1]), axis=-1)
+    return np.linalg.norm(J[..., 0], axis=-1)
+
+
+def _check(kind: str, dim: int, det: np.ndarray, X: np.ndarray, ids: np.ndarray) -> None:
+    h = np.ptp(X, axis=1).max(axis=1)                 # (ne,) element size, m
+    tol = DEGENERATE_TOL * h ** dim
+    bad = (det <= tol[:, None]).any(axis=1)
+    if not bad.any():
+        return
+    e = int(np.flatnonzero(bad)[0])
+    d = det[e][np.argmin(det[e])]
+    what = {3: "det J", 2: "|t1 x t2|", 1: "|t|"}[dim]
+    state = "inverted" if dim == 3 and d < -tol[e] else "degenerate"
+    raise ReadError(f"element {int(ids[e])} ({kind}): {state} ({what} = {d:.3g} at a quadrature point)")
+
+
+def weighted_measure(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray,
+                     rule: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """dx = density |det J| w (ne, q) kg for cells of ``kind`` with nodes X (ne, nn, 3) m,
+    density (ne,) per unit measure, ids (ne,) for messages; ``rule`` defaults to the
+    element's own (points, weights). Raises ReadError on a degenerate or inverted
+    element or a negative or non-finite density or coordinate."""
+    element = ELEMENTS[kind]
+    density = np.asarray(density, dtype=float)
+    bad = ~np.isfinite(density) | (density < 0)
+    if bad.any():
+        e = int(np.flatnonzero(bad)[0])
+        raise ReadError(f"element {int(ids[e])} ({kind}): density {density[e]:.6g} is negative or not finite")
+    pts, w = element.rule() if rule is None else rule
+    if element.dim == 0:
+        return density[:, None] * w[None, :]
+    finite = np.isfinite(X).all(axis=(1, 2))
+    if not finite.all():
+        e = int(np.flatnonzero(~finite)[0])
+        raise ReadError(f"element {int(ids[e])} ({kind}): a node coordinate is not finite")
+    det = jacobian_measure(element, X, pts)
+    _check(kind, element.dim, det, X, ids)
+    return density[:, None] * det * w[None, :]
+
+
+def element_mass_matrices(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray,
+                          rule: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Consistent scalar element mass matrices Me_ab = sum_q dx_q N_a N_b (ne, nn, nn) kg."""
+    element = ELEMENTS[kind]
+    pts, w = element.rule() if rule is None else rule
+    dx = weighted_measure(kind, X, density, ids, (pts, w))
+    N, _ = element.shape(pts)
+    nn = element.n_nodes
+    NN = (N[:, :, None] * N[:, None, :]).reshape(len(w), nn * nn)
+    return (dx @ NN).reshape(-1, nn, nn)

@@ -1,0 +1,254 @@
+"""The structural invariants of MODEL.md section 2 from an FE mesh and its modes.
+
+One Gram matrix holds them all: with the nodal matrix Z = [1, r, phi_1, ..., phi_N]
+(n x (4 + 3N); r = axes (x - origin) the node position in body axes, phi_i the
+translational mode shape i, columns 4 + 3 i + a) and the consistent scalar mass
+matrix Ms (Ms_ab = int rho N_a N_b dV, never assembled), Q = Z^T Ms Z. Since r and
+phi are interpolated by the element shape functions, Q is the exact integral of
+the products of the interpolated fields whenever the quadrature integrates
+N_a N_b exactly (affine elements with the default rules, fe2flex/fem/elements.py).
+
+Cost and memory: one pass over the element chunks computes Y = Ms Z into an
+(n, 4 + 3N) array (about the size of the mode data); a second pass over node
+chunks adds Z_I^T Y_I (one GEMM in pieces). Nothing of size (quadrature points x
+(4 + 3N)) is ever built.
+
+Lumped masses with rotary inertia (vertex cells with ``inertia``, I in FE axes,
+kg m^2) and mode rotations ``fe.rotations`` theta_i (rad per unit eps): their
+first-order kinetic coupling is added, I to J, I theta_i to S_i, theta_i^T I
+theta_k to m_ik and the first-order change of the rotated inertia,
+theta_i^ I - I theta_i^, to G_i. The second-order parts they would add to P and
+H are not of the model's form and are left out. Rotations of other nodes are not
+used: the displacement field is the interpolated translational one.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import ReadError
+from .fem.elements import ELEMENTS
+from .fem.geometry import element_mass_matrices
+from .fem.mass import apply_mass
+from .fem.mesh import FEModes
+from .model import FlexModel, skew
+
+#: element-node references (element pass) or nodes (product pass) handled at once
+DEFAULT_CHUNK = 1 << 16
+
+_EPS = np.zeros((3, 3, 3))
+_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
+_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+
+
+@dataclass(frozen=True)
+class Invariants:
+    """MODEL.md section 2 invariants of the structure alone (no wheels), about
+    ``origin`` (3,) m in FE coordinates, in body axes ``axes`` (3,3) (rows, in FE
+    coordinates). mass kg; first_moment (3,) kg m; inertia (3,3) kg m^2; L (N,3) kg;
+    S (N,3) kg m; G (N,3,3) kg m; P (N,N,3) kg; H (N,N,3,3) kg; modal_mass (N,N) kg
+    (units for dimensionless phi); gram (4+3N, 4+3N) the Gram matrix Q they were read from."""
+
+    mass: float
+    first_moment: np.ndarray
+    inertia: np.ndarray
+    L: np.ndarray
+    S: np.ndarray
+    G: np.ndarray
+    P: np.ndarray
+    H: np.ndarray
+    modal_mass: np.ndarray
+    origin: np.ndarray
+    axes: np.ndarray
+    gram: np.ndarray
+
+    @property
+    def n_modes(self) -> int:
+        return self.L.shape[0]
+
+
+class RigidBodyFit(NamedTuple):
+    """Least-squares rigid motion u = a + b x r of each mode in the mass inner product.
+
+    fraction (N,): share of the mode's squared mass-weighted norm m_ii that the
+    rigid motion explains (1 for a rigid-body mode, 0 for a mode orthogonal to all
+    rigid motions, e.g. a free-free elastic mode); translation a (N,3) and rotation
+    b (N,3) rad per unit eps, in body axes about the invariants' origin."""
+
+    fraction: np.ndarray
+    translation: np.ndarray
+    rotation: np.ndarray
+
+
+def _check_frame(origin, axes) -> tuple[np.ndarray, np.ndarray]:
+    o = np.asarray(origin, dtype=float).reshape(3)
+    A = np.asarray(axes, dtype=float).reshape(3, 3)
+    err = np.abs(A @ A.T - np.eye(3)).max()
+    if err > 1e-9 or np.linalg.det(A) < 0:
+        raise ReadError(f"axes must be a proper rotation (rows orthonormal, det +1); |A A^T - 1| = {err:.3g}")
+    return o, A
+
+
+def _nodal_z(fe: FEModes, idx, o: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """Z rows for nodes ``idx``: [1, A (x - o), phi in FE components, mode-major]."""
+    pts = fe.points[idx]
+    k, N = pts.shape[0], fe.n_modes
+    Z = np.empty((k, 4 + 3 * N))
+    Z[:, 0] = 1.0
+    Z[:, 1:4] = (pts - o) @ A.T
+    Z[:, 4:].reshape(k, N, 3)[...] = fe.shapes[:, idx, :].transpose(1, 0, 2)
+    return Z
+
+
+def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
+                chunk_nodes: int = DEFAULT_CHUNK) -> np.ndarray:
+    """Q = Z^T Ms Z (4+3N, 4+3N) for the mesh and modes of ``fe`` about ``origin`` (3,) m
+    in body axes ``axes`` (3,3); see the module docstring for the layout. Units: kg
+    times the product of the two columns' units. Raises ReadError on a degenerate or
+    inverted element or a bad density."""
+    o, A = _check_frame(origin, axes)
+    n, N = fe.points.shape[0], fe.n_modes
+    m = 4 + 3 * N
+    Y = np.zeros((n, m))
+    touched = np.zeros(n, dtype=bool)
+    for block in fe.blocks:
+        conn = block.connectivity
+        if conn.size and (conn.min() < 0 or conn.max() >= n):
+            raise ReadError(f"{fe.source}: {block.kind} connectivity refers to node index "
+                            f"{int(conn.max() if conn.max() >= n else conn.min())}, mesh has {n} points")
+        nn = conn.shape[1]
+        step = max(1, chunk_nodes // nn)
+        for s in range(0, conn.shape[0], step):
+            c = conn[s:s + step]
+            U, inv = np.unique(c, return_inverse=True)
+            Me = element_mass_matrices(block.kind, fe.points[c], block.density[s:s + step],
+                                       block.ids[s:s + step])
+            Zc = _nodal_z(fe, U, o, A)
+            Yc = np.zeros_like(Zc)
+            apply_mass(inv.reshape(c.shape), Me, Zc, Yc)
+            Y[U] += Yc
+            touched[U] = True
+    Q = np.zeros((m, m))
+    for s in range(0, n, chunk_nodes):
+        sl = slice(s, min(n, s + chunk_nodes))
+        t = touched[sl]
+        if not t.any():
+            continue
+        idx = np.arange(sl.start, sl.stop)[t] if not t.all() else sl
+        Q += _nodal_z(fe, idx, o, A).T @ Y[idx]
+    # phi columns were in FE components: rotate them into body axes (phi_b = A phi)
+    Qb = Q.copy()
+    Qb[:4, 4:] = np.einsum("rkd,bd->rkb", Q[:4, 4:].reshape(4, N, 3), A).reshape(4, 3 * N)
+    Qb[4:, 4:] = np.einsum("ac,icjd,bd->iajb", A, Q[4:, 4:].reshape(N, 3, N, 3), A,
+                           optimize=True).reshape(3 * N, 3 * N)
+    Qb[4:, :4] = Qb[:4, 4:].T
+    return 0.5 * (Qb + Qb.T)
+
+
+def invariants_from_gram(Q: np.ndarray) -> dict:
+    """M, c0, J, L, S, G, P, H, m read out of Q (MODEL.md section 2 table) as a dict."""
+    N = (Q.shape[0] - 4) // 3
+    R = Q[1:4, 1:4]
+    C = Q[1:4, 4:].reshape(3, N, 3).transpose(1, 0, 2)       # C[i, a, b] = int r_a phi_ib dm
+    Pp = Q[4:, 4:].reshape(N, 3, N, 3).transpose(0, 2, 1, 3)  # Pp[i, k, a, b] = int phi_ia phi_kb dm
+    one = np.eye(3)
+    m = np.einsum("ikaa->ik", Pp)
+    return dict(
+        mass=float(Q[0, 0]), first_moment=Q[0, 1:4].copy(), inertia=np.trace(R) * one - R,
+        L=Q[0, 4:].reshape(N, 3).copy(),
+        S=np.einsum("abc,ibc->ia", _EPS, C),
+        G=2.0 * np.einsum("iaa->i", C)[:, None, None] * one - C - C.transpose(0, 2, 1),
+        P=np.einsum("abc,ikbc->ika", _EPS, Pp),
+        H=m[:, :, None, None] * one - Pp,
+        modal_mass=m)
+
+
+def _add_rotary_inertia(fe: FEModes, d: dict, o: np.ndarray, A: np.ndarray) -> None:
+    for block in fe.blocks:
+        if block.kind != "vertex" or block.inertia is None:
+            continue
+        I = np.einsum("ab,ebc,dc->ead", A, np.asarray(block.inertia, dtype=float).reshape(-1, 3, 3), A)
+        d["inertia"] = d["inertia"] + I.sum(axis=0)
+        if fe.rotations is None:
+            continue
+        th = np.asarray(fe.rotations)[:, block.connectivity[:, 0], :] @ A.T   # (N, ne, 3) body axes
+        Ith = np.einsum("eab,ieb->iea", I, th)
+        d["S"] = d["S"] + Ith.sum(axis=1)
+        d["modal_mass"] = d["modal_mass"] + np.einsum("iea,kea->ik", th, Ith)
+        sk = np.einsum("abc,iec->ieab", -_EPS, th)       # skew(theta) per mode and cell
+        d["G"] = d["G"] + np.einsum("ieab,ebc->iac", sk, I) - np.einsum("eab,iebc->iac", I, sk)
+
+
+def integrate(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
+              chunk_nodes: int = DEFAULT_CHUNK) -> Invariants:
+    """The invariants of the structure in ``fe`` about ``origin`` (3,) m (FE
+    coordinates) in body axes ``axes`` (3,3), rows = body axes in FE coordinates."""
+    o, A = _check_frame(origin, axes)
+    Q = gram_matrix(fe, o, A, chunk_nodes)
+    d = invariants_from_gram(Q)
+    _add_rotary_inertia(fe, d, o, A)
+    return Invariants(origin=o, axes=A, gram=Q, **d)
+
+
+def modal_stiffness_damping(frequency, modal_mass, damping_ratio=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """k = diag(omega_i^2 m_ii) N/m and c = diag(2 zeta_i omega_i m_ii) N s/m for
+    omega_i = 2 pi frequency_i (Hz) and damping_ratio zeta (scalar or (N,)).
+
+    Eigenvectors of K x = omega^2 M x give x_i^T K x_k = omega_k^2 x_i^T M x_k, which
+    is symmetric only if m_ik = 0 or omega_i = omega_k; the diagonal is the safe
+    choice, and largest_off_diagonal(m) says how far m is from diagonal."""
+    m = np.asarray(modal_mass, dtype=float)
+    w = 2.0 * np.pi * np.asarray(frequency, dtype=float)
+    z = np.broadcast_to(np.asarray(damping_ratio, dtype=float), w.shape)
+    mi = np.diag(m)
+    return np.diag(w ** 2 * mi), np.diag(2.0 * z * w * mi)
+
+
+def largest_off_diagonal(m) -> float:
+    """max_{i != k} |m_ik| / sqrt(m_ii m_kk): 0 for orthogonal modes (dimensionless)."""
+    m = np.asarray(m, dtype=float)
+    if m.shape[0] < 2:
+        return 0.0
+    d = np.sqrt(np.abs(np.diag(m)))
+    den = np.outer(d, d)
+    off = np.abs(m - np.diag(np.diag(m)))
+    r = np.divide(off, den, out=np.where(off > 0, np.inf, 0.0), where=den > 0)
+    return float(r.max())
+
+
+def model_from_fe(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3), damping_ratio=0.0,
+                  chunk_nodes: int = DEFAULT_CHUNK) -> FlexModel:
+    """A FlexModel (no wheels) of the structure in ``fe`` about ``origin`` in ``axes``,
+    with modal stiffness and damping from fe.frequency and ``damping_ratio``
+    (modal_stiffness_damping). Raises ReadError for a mode with no modal mass."""
+    inv = integrate(fe, origin, axes, chunk_nodes)
+    mi = np.diag(inv.modal_mass)
+    bad = np.flatnonzero(mi <= 1e-12 * mi.max(initial=0.0)) if mi.size else []
+    if len(bad):
+        i = int(bad[0])
+        raise ReadError(f"{fe.source}: mode {int(fe.mode_numbers[i])} has modal mass {mi[i]:.3g} "
+                        "(no mass moves in it)")
+    k, c = modal_stiffness_damping(fe.frequency, inv.modal_mass, damping_ratio)
+    return FlexModel(mass=inv.mass, first_moment=inv.first_moment, inertia=inv.inertia,
+                     frequency=fe.frequency, modal_mass=inv.modal_mass, modal_stiffness=k,
+                     modal_damping=c, L=inv.L, S=inv.S, G=inv.G, P=inv.P, H=inv.H,
+                     origin=inv.origin, axes=inv.axes, source=fe.source)
+
+
+def rigid_body_fit(source: FEModes | Invariants, **integrate_kw) -> RigidBodyFit:
+    """Project each mode on the rigid motions u = a + b x r in the mass inner product.
+
+    With g_i = (L_i, S_i) (<phi_i, e_a> = L_ia, <phi_i, e_a x r> = S_ia) and the
+    rigid Gram matrix [[M 1, -c0^], [c0^, J]], (a, b) = Grr^+ g_i and the explained
+    fraction is g_i . (a, b) / m_ii, origin-independent. ``source`` is an FEModes
+    (integrated with ``integrate_kw``) or Invariants."""
+    inv = source if isinstance(source, Invariants) else integrate(source, **integrate_kw)
+    c0 = inv.first_moment
+    Grr = np.block([[inv.mass * np.eye(3), -skew(c0)], [skew(c0), inv.inertia]])
+    g = np.concatenate([inv.L, inv.S], axis=1)                   # (N, 6)
+    coef = g @ np.linalg.pinv(Grr, rcond=1e-12, hermitian=True)  # Grr symmetric
+    mi = np.diag(inv.modal_mass)
+    frac = np.divide(np.einsum("ia,ia->i", g, coef), mi, out=np.zeros_like(mi), where=mi > 0)
+    return RigidBodyFit(fraction=frac, translation=coef[:, :3], rotation=coef[:, 3:])
