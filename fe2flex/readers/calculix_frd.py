@@ -239,6 +239,9 @@ def read_frd(path) -> FrdFile:
             data = fh.read()
     except OSError as e:
         raise ReadError(f"{path}: cannot read: {e.strerror}") from None
+    if not data.rstrip().endswith(b"9999"):
+        raise ReadError(f"{path}: truncated .frd: it does not end with the 9999 end record "
+                        f"({len(data)} bytes)")
     cur = _Cursor(data, path)
     node_ids = coords = None
     elements: dict = {}
