@@ -1,0 +1,56 @@
+"""`fe2flex extract` on the shipped CalculiX samples: exit codes, output file, errors."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import fe2flex
+from fe2flex.cli import extract as extract_cmd
+from fe2flex.cli.main import EXIT_ERROR, cli
+
+SAMPLES = Path(__file__).resolve().parent.parent / "sample_meshes" / "calculix"
+if "extract" not in cli.commands:  # until the lead registers it in fe2flex/cli/main.py
+    cli.add_command(extract_cmd.command)
+
+
+def test_extract_writes_a_model_that_loads_and_prints_the_summary(tmp_path):
+    out = tmp_path / "bus.h5"
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "bus.frd"), "-o", str(out),
+                                 "--modes", "7-12", "--damping-ratio", "0.01"])
+    assert r.exit_code == 0, r.output
+    assert "rigid-body modes removed: 1" in r.output and "EMAS STRUCT mass" in r.output
+    m = fe2flex.load(out)
+    assert m.n_modes == 6 and np.allclose(m.damping_ratio, 0.01)
+
+
+def test_density_override_scales_the_mass(tmp_path):
+    out = tmp_path / "b.h5"
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "beam_hex20r_double.frd"), "-o", str(out),
+                                 "--density", "BEAM=3925", "--quiet", "--no-surface"])
+    assert r.exit_code == 0, r.output
+    assert abs(fe2flex.load(out).mass - 39.25) < 1e-9  # 0.01 m^3 of 3925 kg/m^3
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--damping-ratio", "0.01,0.02"], "--damping-ratio: 2 values for 12 kept modes"),
+    (["--modes", "40"], "mode 40 is not in"),
+    (["--density", "NOSUCHSET=1"], "no element set NOSUCHSET"),
+    (["--origin", "1,2"], "--origin"),
+])
+def test_bad_options_exit_non_zero_with_one_line_and_no_file(tmp_path, args, message):
+    out = tmp_path / "m.h5"
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "beam_hex20r.frd"), "-o", str(out)] + args)
+    assert r.exit_code == EXIT_ERROR
+    assert message in r.output and len(r.output.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_missing_density_exits_non_zero_and_writes_nothing(tmp_path):
+    d = tmp_path / "c"
+    d.mkdir()
+    (d / "panel_s8r.inp").write_text((SAMPLES / "panel_s8r.inp").read_text().replace("*DENSITY\n2.7e-9\n", ""))
+    (d / "panel_s8r.frd").write_bytes((SAMPLES / "panel_s8r.frd").read_bytes())
+    r = CliRunner().invoke(cli, ["extract", str(d / "panel_s8r.frd"), "--units", "mm-t-s"])
+    assert r.exit_code == EXIT_ERROR and "no density for element set PANEL" in r.output
+    assert not (d / "panel_s8r.h5").exists()
