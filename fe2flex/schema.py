@@ -75,7 +75,7 @@ def file_spec(name: str = "model-v1.json") -> FileSpec:
     groups = []
     for g in raw["groups"]:
         gs = GroupSpec(g["path"], bool(g["required"]), g.get("description", ""), ())
-        ds = tuple(DatasetSpec(f"{g['path']}/{d['name']}", d.get("attribute", d["name"]), d["dtype"],
+        ds = tuple(DatasetSpec(f"{g['path'].rstrip('/')}/{d['name']}", d.get("attribute", d["name"]), d["dtype"],
                                tuple(d["shape"]), d["units"], bool(d["required"]),
                                d.get("description", ""), gs) for d in g["datasets"])
         object.__setattr__(gs, "datasets", ds)
