@@ -170,15 +170,18 @@ def _add_rotary_inertia(fe: FEModes, d: dict, o: np.ndarray, A: np.ndarray) -> N
         if block.kind != "vertex" or block.inertia is None:
             continue
         I = np.einsum("ab,ebc,dc->ead", A, np.asarray(block.inertia, dtype=float).reshape(-1, 3, 3), A)
+        I = 0.5 * (I + I.transpose(0, 2, 1))          # symmetric to the last bit, as J must be
         d["inertia"] = d["inertia"] + I.sum(axis=0)
         if fe.rotations is None:
             continue
         th = np.asarray(fe.rotations)[:, block.connectivity[:, 0], :] @ A.T   # (N, ne, 3) body axes
         Ith = np.einsum("eab,ieb->iea", I, th)
         d["S"] = d["S"] + Ith.sum(axis=1)
-        d["modal_mass"] = d["modal_mass"] + np.einsum("iea,kea->ik", th, Ith)
+        mr = np.einsum("iea,kea->ik", th, Ith)
+        d["modal_mass"] = d["modal_mass"] + 0.5 * (mr + mr.T)
         sk = np.einsum("abc,iec->ieab", -_EPS, th)       # skew(theta) per mode and cell
-        d["G"] = d["G"] + np.einsum("ieab,ebc->iac", sk, I) - np.einsum("eab,iebc->iac", I, sk)
+        g = np.einsum("ieab,ebc->iac", sk, I) - np.einsum("eab,iebc->iac", I, sk)
+        d["G"] = d["G"] + 0.5 * (g + g.transpose(0, 2, 1))
 
 
 def integrate(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),

@@ -1,0 +1,111 @@
+"""Properties of the extraction on random small meshes (MODEL.md section 2, "How they transform").
+
+Extracting about a shifted origin, in rotated axes or with scaled modes must give
+exactly FlexModel.translated / rotated / scaled_modes of the original extraction
+(to round-off), and every extraction has the symmetries of the table:
+H_ik^T = H_ki, P_ik = -P_ki, G_i symmetric, J symmetric positive definite.
+"""
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fe2flex.fem.elements import ELEMENTS
+from fe2flex.fem.mesh import CellBlock, FEModes
+from fe2flex.invariants import model_from_fe
+
+KINDS = ["hex8", "hex20", "tet10", "tet4", "wedge15", "pyramid5", "tri6", "quad8", "line3", "vertex"]
+FIELDS = ("mass", "first_moment", "inertia", "L", "S", "G", "P", "H", "modal_mass", "origin", "axes")
+
+
+def _rotation(rng):
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return q * np.sign(np.linalg.det(q))
+
+
+def _random_fe(seed, kinds, n_modes, scale=None):
+    """Disjoint affine-distorted cells of ``kinds`` with random densities and modes."""
+    rng = np.random.default_rng(seed)
+    pts, blocks, start = [], [], 0
+    rot = []
+    for kind in kinds:
+        el = ELEMENTS[kind]
+        d = el.dim
+        B = _rotation(rng)[:, :max(d, 1)] @ (np.diag(rng.uniform(0.5, 1.5, max(d, 1)))
+                                             + np.triu(rng.uniform(-0.3, 0.3, (max(d, 1),) * 2), 1))
+        X = rng.normal(size=3) + (el.nodes @ B[:, :d].T if d else np.zeros((1, 3)))
+        inertia = None
+        if kind == "vertex":
+            Q = _rotation(rng)
+            inertia = (Q * rng.uniform(0.1, 1.0, 3)) @ Q.T
+            inertia = inertia[None]
+        blocks.append(CellBlock(kind, np.arange(start, start + el.n_nodes)[None],
+                                rng.uniform(0.5, 3.0), inertia=inertia))
+        pts.append(X)
+        start += el.n_nodes
+    pts = np.concatenate(pts)
+    shapes = rng.normal(size=(n_modes, len(pts), 3))
+    rotations = rng.normal(size=(n_modes, len(pts), 3))
+    if scale is not None:
+        shapes, rotations = shapes * scale[:, None, None], rotations * scale[:, None, None]
+    return FEModes(pts, blocks, shapes, rng.uniform(1, 50, n_modes), rotations=rotations)
+
+
+def _assert_same(a, b, rtol=1e-10):
+    for name in FIELDS:
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        tol = rtol * max(1.0, float(np.abs(y).max(initial=0.0)))
+        assert np.allclose(x, y, rtol=0, atol=tol), (name, np.abs(x - y).max())
+
+
+meshes = st.tuples(st.integers(0, 2 ** 32 - 1),
+                   st.lists(st.sampled_from(KINDS), min_size=1, max_size=4),
+                   st.integers(1, 3))
+
+
+def _frame(seed):
+    rng = np.random.default_rng(seed + 1)
+    return rng.normal(size=3), _rotation(rng)
+
+
+@settings(max_examples=25, deadline=None)
+@given(meshes, st.integers(0, 1000))
+def test_extracting_about_a_shifted_origin_is_the_translated_model(mesh, s2):
+    seed, kinds, N = mesh
+    fe = _random_fe(seed, kinds, N)
+    o, A = _frame(s2)
+    d = np.random.default_rng(s2).normal(size=3)
+    base = model_from_fe(fe, o, A)
+    _assert_same(model_from_fe(fe, o + A.T @ d, A), base.translated(d))
+
+
+@settings(max_examples=25, deadline=None)
+@given(meshes, st.integers(0, 1000))
+def test_extracting_in_rotated_axes_is_the_rotated_model(mesh, s2):
+    seed, kinds, N = mesh
+    fe = _random_fe(seed, kinds, N)
+    o, A = _frame(s2)
+    R = _rotation(np.random.default_rng(s2 + 7))
+    _assert_same(model_from_fe(fe, o, R @ A), model_from_fe(fe, o, A).rotated(R))
+
+
+@settings(max_examples=25, deadline=None)
+@given(meshes, st.lists(st.floats(0.1, 10.0) | st.floats(-10.0, -0.1), min_size=3, max_size=3))
+def test_scaling_the_modes_is_the_scaled_model(mesh, a):
+    seed, kinds, N = mesh
+    a = np.array(a[:N])
+    base = model_from_fe(_random_fe(seed, kinds, N))
+    _assert_same(model_from_fe(_random_fe(seed, kinds, N, scale=a)), base.scaled_modes(a))
+
+
+@settings(max_examples=40, deadline=None)
+@given(meshes)
+def test_every_extraction_has_the_symmetries_of_the_invariant_table(mesh):
+    seed, kinds, N = mesh
+    m = model_from_fe(_random_fe(seed, kinds, N), *_frame(seed % 1000))
+    assert np.array_equal(m.H.transpose(1, 0, 3, 2), m.H)          # H_ik^T = H_ki
+    assert np.array_equal(m.P.transpose(1, 0, 2), -m.P)           # P_ik = -P_ki
+    assert np.array_equal(m.G.transpose(0, 2, 1), m.G)            # G_i symmetric
+    assert np.array_equal(m.inertia.T, m.inertia)
+    assert np.array_equal(m.modal_mass.T, m.modal_mass)
+    assert np.linalg.eigvalsh(m.inertia).min() > 0 or all(k in ("line3", "vertex") for k in kinds)
+    assert np.linalg.eigvalsh(m.modal_mass).min() > 0
