@@ -1,0 +1,433 @@
+"""The explicit right-hand side (MODEL.md section 4) compiled with numba.
+
+The same equations as terms.py + explicit.py (the numpy reference the tests
+compare it with), written as loops so one call costs a few microseconds plus the
+O(N^2) sums. Hypotheses full, rigid and no-translation. Why the packed arrays:
+H_ik + H_ki is symmetric both as a 3x3 block and in (i, k), and P_ik = -P_ki, so
+only the upper triangles in (i, k) are stored (halving the memory each call reads):
+
+  Htri (6, N(N+1)/2): (H_ik + H_ki) for k >= i, row-major over (i, k), the six
+      components (00, 11, 22, 01, 02, 12) of the symmetric block;
+  Ptri (3, N(N-1)/2): P_ik for k > i.
+m^-1 is precomputed once (from the Cholesky factor) as a matrix, or a vector of
+1/m_ii when m is diagonal; likewise k and c are used as vectors when diagonal.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from scipy.linalg import cho_solve
+
+from ..errors import ScenarioError
+from .solution import ACCEL, TORQUE
+
+_SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def pack_symmetric(X: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) symmetric -> (6, ...) components (00, 11, 22, 01, 02, 12)."""
+    return np.stack([X[..., a, b] for a, b in _SYM])
+
+
+@njit(cache=True)
+def _inv3(A, out):
+    """out = A^-1 for a 3x3 A (cofactors)."""
+    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
+    c01 = A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]
+    c02 = A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]
+    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
+    r = 1.0 / det
+    out[0, 0] = c00 * r
+    out[1, 0] = c01 * r
+    out[2, 0] = c02 * r
+    out[0, 1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) * r
+    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) * r
+    out[2, 1] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) * r
+    out[0, 2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) * r
+    out[1, 2] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) * r
+    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * r
+
+
+@njit(cache=True)
+def _cross(a, b, out):
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True, fastmath=True)
+def _pq_sums(N, Ptri, Htri, eps, ed, Pe, Pd, Y):
+    """Pe[:, k] = sum_j P_kj eps_j, Pd[:, k] = sum_j P_kj epsdot_j,
+    Y[:, i] = sum_k (H_ik + H_ki) eps_k (packed symmetric), from the triangles."""
+    for d in range(3):
+        for k in range(N):
+            base = k * (2 * N - k - 1) // 2 - k - 1
+            ek = eps[k]
+            edk = ed[k]
+            sa = 0.0
+            sb = 0.0
+            for j in range(k + 1, N):
+                p = Ptri[d, base + j]
+                sa += p * eps[j]
+                sb += p * ed[j]
+                Pe[d, j] -= p * ek
+                Pd[d, j] -= p * edk
+            Pe[d, k] += sa
+            Pd[d, k] += sb
+    for c in range(6):
+        for i in range(N):
+            base = i * (2 * N - i + 1) // 2 - i
+            ei = eps[i]
+            s = Htri[c, base + i] * ei
+            for k in range(i + 1, N):
+                h = Htri[c, base + k]
+                s += h * eps[k]
+                Y[c, k] += h * ei
+            Y[c, i] += s
+
+
+@njit(cache=True)
+def explicit_kernel(y, u, N, Nf, K, trans,
+                    M, c0, J, L, S, G6, Ptri, Htri, mdiag, minv_d, minv, kcdiag, k_d, c_d, kmat, cmat,
+                    XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
+    """Fill ydot (state rate) and acc = [a(3), omegadot(3), epsddot(N), gammaddot(K),
+    Omegadot(K), gimbal_torque(K), spin_torque(K)] at the state y, with the inputs
+    u = [gimbal values (K), spin values (K), f (3), g (3), Q (Nf)]. Equations of
+    MODEL.md sections 3-4 exactly as terms.py/explicit.py (see there)."""
+    gval = u[0:K]
+    sval = u[K:2 * K]
+    f = u[2 * K:2 * K + 3]
+    g = u[2 * K + 3:2 * K + 6]
+    Q = u[2 * K + 6:2 * K + 6 + N]
+    o_e = 13
+    o_ed = 13 + Nf
+    o_g = 13 + 2 * Nf
+    o_gd = o_g + K
+    o_O = o_gd + K
+    w = y[10:13]
+    eps = y[o_e:o_e + N]
+    ed = y[o_ed:o_ed + N]
+    tmp = np.empty(3)
+    tmp2 = np.empty(3)
+
+    Pe = np.zeros((3, N))
+    Pd = np.zeros((3, N))
+    Y = np.zeros((6, N))
+    _pq_sums(N, Ptri, Htri, eps, ed, Pe, Pd, Y)
+
+    # J_T = J + sum G_i eps_i + 1/2 sum_i Y_i eps_i + wheels; Jdot = sum (G_i + Y_i) epsdot_i
+    JT6 = np.zeros(6)
+    Jd6 = np.zeros(6)
+    for c in range(6):
+        a_, b_ = 0.0, 0.0
+        for i in range(N):
+            a_ += (G6[c, i] + 0.5 * Y[c, i]) * eps[i]
+            b_ += (G6[c, i] + Y[c, i]) * ed[i]
+        JT6[c] = a_
+        Jd6[c] = b_
+    JT = np.empty((3, 3))
+    Jd = np.empty((3, 3))
+    JT[0, 0], JT[1, 1], JT[2, 2] = JT6[0], JT6[1], JT6[2]
+    JT[0, 1] = JT[1, 0] = JT6[3]
+    JT[0, 2] = JT[2, 0] = JT6[4]
+    JT[1, 2] = JT[2, 1] = JT6[5]
+    Jd[0, 0], Jd[1, 1], Jd[2, 2] = Jd6[0], Jd6[1], Jd6[2]
+    Jd[0, 1] = Jd[1, 0] = Jd6[3]
+    Jd[0, 2] = Jd[2, 0] = Jd6[4]
+    Jd[1, 2] = Jd[2, 1] = Jd6[5]
+    for a in range(3):
+        for b in range(3):
+            JT[a, b] += J[a, b]
+
+    # wheels: axes, inertia, gyroscopic terms, wheel-equation bias terms
+    s = np.empty((K, 3))
+    t = np.empty((K, 3))
+    ws = np.empty(K)
+    wt = np.empty(K)
+    bg = np.empty(K)
+    bs = np.empty(K)
+    gyro = np.zeros(3)
+    hw = np.zeros(3)
+    for j in range(K):
+        cg, sg = np.cos(y[o_g + j]), np.sin(y[o_g + j])
+        for a in range(3):
+            s[j, a] = cg * s0[j, a] + sg * t0[j, a]
+            t[j, a] = -sg * s0[j, a] + cg * t0[j, a]
+        ws[j] = s[j, 0] * w[0] + s[j, 1] * w[1] + s[j, 2] * w[2]
+        wt[j] = t[j, 0] * w[0] + t[j, 1] * w[1] + t[j, 2] * w[2]
+        gd = y[o_gd + j]
+        Om = y[o_O + j]
+        for a in range(3):
+            for b in range(3):
+                JT[a, b] += Yg[j] * gax[j, a] * gax[j, b] + Ys[j] * s[j, a] * s[j, b] + Yt[j] * t[j, a] * t[j, b]
+            gyro[a] += (Iws[j] * Om * gd + (Ys[j] - Yt[j]) * gd * ws[j]) * t[j, a] \
+                + (Ys[j] - Yt[j]) * gd * wt[j] * s[j, a]
+            hw[a] += Yg[j] * gd * gax[j, a] + Iws[j] * Om * s[j, a]
+        bg[j] = (Ys[j] - Yt[j]) * ws[j] * wt[j] + Iws[j] * Om * wt[j]
+        bs[j] = -Iws[j] * gd * wt[j]
+    _cross(w, hw, tmp)
+    for a in range(3):
+        gyro[a] += tmp[a]
+
+    # S~ (3,N), c, L epsdot, S~ epsdot
+    St = np.empty((3, N))
+    cc = np.empty(3)
+    Le = np.zeros(3)
+    Sted = np.zeros(3)
+    for a in range(3):
+        cc[a] = c0[a]
+        for k in range(N):
+            St[a, k] = S[k, a] - Pe[a, k]
+            cc[a] += L[k, a] * eps[k]
+            Le[a] += L[k, a] * ed[k]
+            Sted[a] += St[a, k] * ed[k]
+
+    # Phi = f - w x (w x c) - 2 w x (L epsdot)
+    Phi = np.empty(3)
+    _cross(w, cc, tmp)
+    _cross(w, tmp, tmp2)
+    _cross(w, Le, tmp)
+    for a in range(3):
+        Phi[a] = f[a] - tmp2[a] - 2.0 * tmp[a]
+    # Psi0 = g - w x (J_T w) - w x (S~ epsdot) - Jdot w - gyro
+    Psi = np.empty(3)
+    for a in range(3):
+        tmp2[a] = JT[a, 0] * w[0] + JT[a, 1] * w[1] + JT[a, 2] * w[2] + Sted[a]
+    _cross(w, tmp2, tmp)
+    for a in range(3):
+        Psi[a] = g[a] - tmp[a] - (Jd[a, 0] * w[0] + Jd[a, 1] * w[1] + Jd[a, 2] * w[2]) - gyro[a]
+    # Theta = Q - c epsdot - k eps + 2 (P epsdot)^T w + 1/2 w.(G_k + Y_k) w
+    Theta = np.empty(N)
+    w00, w11, w22 = w[0] * w[0], w[1] * w[1], w[2] * w[2]
+    w01, w02, w12 = 2 * w[0] * w[1], 2 * w[0] * w[2], 2 * w[1] * w[2]
+    for k in range(N):
+        th = Q[k] + 2.0 * (Pd[0, k] * w[0] + Pd[1, k] * w[1] + Pd[2, k] * w[2]) + 0.5 * (
+            (G6[0, k] + Y[0, k]) * w00 + (G6[1, k] + Y[1, k]) * w11 + (G6[2, k] + Y[2, k]) * w22
+            + (G6[3, k] + Y[3, k]) * w01 + (G6[4, k] + Y[4, k]) * w02 + (G6[5, k] + Y[5, k]) * w12)
+        if kcdiag:
+            th -= c_d[k] * ed[k] + k_d[k] * eps[k]
+        Theta[k] = th
+    if not kcdiag:
+        for k in range(N):
+            acc_ = 0.0
+            for i in range(N):
+                acc_ += cmat[k, i] * ed[i] + kmat[k, i] * eps[i]
+            Theta[k] -= acc_
+
+    # wheel axes: torque-driven fold into J_T and Psi, prescribed ones into Psi
+    for j in range(K):
+        if gmode[j] == TORQUE:
+            r = gval[j] + bg[j]
+            for a in range(3):
+                Psi[a] -= r * gax[j, a]
+                for b in range(3):
+                    JT[a, b] -= Yg[j] * gax[j, a] * gax[j, b]
+        elif gmode[j] == ACCEL:
+            for a in range(3):
+                Psi[a] -= Yg[j] * gval[j] * gax[j, a]
+        if smode[j] == TORQUE:
+            r = sval[j] + bs[j]
+            for a in range(3):
+                Psi[a] -= r * s[j, a]
+                for b in range(3):
+                    JT[a, b] -= Iws[j] * s[j, a] * s[j, b]
+        elif smode[j] == ACCEL:
+            for a in range(3):
+                Psi[a] -= Iws[j] * sval[j] * s[j, a]
+
+    # m^-1 S~^T and m^-1 Theta (m^-1 L^T = XL is constant)
+    XS = np.empty((N, 3))
+    XT = np.empty(N)
+    if mdiag:
+        for k in range(N):
+            for a in range(3):
+                XS[k, a] = St[a, k] * minv_d[k]
+            XT[k] = Theta[k] * minv_d[k]
+    else:
+        for k in range(N):
+            x0, x1, x2, x3 = 0.0, 0.0, 0.0, 0.0
+            for i in range(N):
+                mk = minv[k, i]
+                x0 += mk * St[0, i]
+                x1 += mk * St[1, i]
+                x2 += mk * St[2, i]
+                x3 += mk * Theta[i]
+            XS[k, 0], XS[k, 1], XS[k, 2], XT[k] = x0, x1, x2, x3
+
+    # D = J' - S~ m^-1 S~^T, r2 = Psi - S~ m^-1 Theta
+    D = np.empty((3, 3))
+    r2 = np.empty(3)
+    for a in range(3):
+        r2[a] = Psi[a]
+        for k in range(N):
+            r2[a] -= St[a, k] * XT[k]
+        for b in range(3):
+            v = JT[a, b]
+            for k in range(N):
+                v -= St[a, k] * XS[k, b]
+            D[a, b] = v
+    Di = np.empty((3, 3))
+    _inv3(D, Di)
+    av = np.zeros(3)
+    wd = np.empty(3)
+    Dir2 = Di @ r2
+    if trans:
+        # B = -c^ - L m^-1 S~^T, C = B^T, r1 = Phi - L m^-1 Theta; Schur complement in a
+        B = np.empty((3, 3))
+        r1 = np.empty(3)
+        for a in range(3):
+            r1[a] = Phi[a]
+            for k in range(N):
+                r1[a] -= L[k, a] * XT[k]
+            for b in range(3):
+                v = 0.0
+                for k in range(N):
+                    v -= L[k, a] * XS[k, b]
+                B[a, b] = v
+        B[0, 1] += cc[2]
+        B[0, 2] -= cc[1]
+        B[1, 0] -= cc[2]
+        B[1, 2] += cc[0]
+        B[2, 0] += cc[1]
+        B[2, 1] -= cc[0]
+        DiC = Di @ B.T
+        Sm = A0 - B @ DiC
+        Si = np.empty((3, 3))
+        _inv3(Sm, Si)
+        av = Si @ (r1 - B @ Dir2)
+        wd = Dir2 - DiC @ av
+    else:
+        wd = Dir2
+    for a in range(3):
+        acc[a] = av[a]
+        acc[3 + a] = wd[a]
+    for k in range(N):
+        acc[6 + k] = XT[k] - (XL[k, 0] * av[0] + XL[k, 1] * av[1] + XL[k, 2] * av[2]) \
+            - (XS[k, 0] * wd[0] + XS[k, 1] * wd[1] + XS[k, 2] * wd[2])
+    o_a = 6 + N
+    power = 0.0
+    for j in range(K):
+        gw = gax[j, 0] * wd[0] + gax[j, 1] * wd[1] + gax[j, 2] * wd[2]
+        sw = s[j, 0] * wd[0] + s[j, 1] * wd[1] + s[j, 2] * wd[2]
+        if gmode[j] == TORQUE:
+            gdd = (gval[j] + bg[j]) / Yg[j] - gw
+            Gt = gval[j]
+        else:
+            gdd = gval[j]
+            Gt = Yg[j] * (gw + gdd) - bg[j]
+        if smode[j] == TORQUE:
+            Odd = (sval[j] + bs[j]) / Iws[j] - sw
+            Stq = sval[j]
+        else:
+            Odd = sval[j]
+            Stq = Iws[j] * (sw + Odd) - bs[j]
+        acc[o_a + j] = gdd
+        acc[o_a + K + j] = Odd
+        acc[o_a + 2 * K + j] = Gt
+        acc[o_a + 3 * K + j] = Stq
+        power += Gt * y[o_gd + j] + Stq * y[o_O + j]
+
+    # kinematics and the state rate
+    q = y[6:10]
+    qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]
+    for i in range(ydot.shape[0]):
+        ydot[i] = 0.0
+    if trans:
+        n = 1.0 / qq
+        qw, qx, qy, qz = q[0], q[1], q[2], q[3]
+        A = np.empty((3, 3))
+        A[0, 0] = 1 - 2 * (qy * qy + qz * qz) * n
+        A[0, 1] = 2 * (qx * qy - qw * qz) * n
+        A[0, 2] = 2 * (qx * qz + qw * qy) * n
+        A[1, 0] = 2 * (qx * qy + qw * qz) * n
+        A[1, 1] = 1 - 2 * (qx * qx + qz * qz) * n
+        A[1, 2] = 2 * (qy * qz - qw * qx) * n
+        A[2, 0] = 2 * (qx * qz - qw * qy) * n
+        A[2, 1] = 2 * (qy * qz + qw * qx) * n
+        A[2, 2] = 1 - 2 * (qx * qx + qy * qy) * n
+        for a in range(3):
+            ydot[a] = y[3 + a]
+            ydot[3 + a] = A[a, 0] * av[0] + A[a, 1] * av[1] + A[a, 2] * av[2]
+            # power of the external force: f . v, v = A^T V
+            power += f[a] * (A[0, a] * y[3] + A[1, a] * y[4] + A[2, a] * y[5])
+    corr = 0.5 * (1.0 - qq)   # NORM_GAIN = 1 (kinematics.py)
+    ydot[6] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2]) + corr * q[0]
+    ydot[7] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]) + corr * q[1]
+    ydot[8] = 0.5 * (q[0] * w[1] + q[3] * w[0] - q[1] * w[2]) + corr * q[2]
+    ydot[9] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]) + corr * q[3]
+    for a in range(3):
+        ydot[10 + a] = wd[a]
+        power += g[a] * w[a]
+    for k in range(N):
+        ydot[o_e + k] = ed[k]
+        ydot[o_ed + k] = acc[6 + k]
+        power += Q[k] * ed[k]
+    if kcdiag:
+        for k in range(N):
+            power -= c_d[k] * ed[k] * ed[k]
+    else:
+        for k in range(N):
+            for i in range(N):
+                power -= ed[k] * cmat[k, i] * ed[i]
+    for j in range(K):
+        ydot[o_g + j] = y[o_gd + j]
+        ydot[o_gd + j] = acc[o_a + j]
+        ydot[o_O + j] = acc[o_a + K + j]
+    ydot[o_O + K] = power
+
+
+class NumbaKernel:
+    """Holds the packed arrays of a Dynamics (explicit formulation, full / rigid /
+    no-translation) and evaluates its rhs and accelerations with explicit_kernel."""
+
+    def __init__(self, dyn):
+        C = dyn.C
+        N, K = C.N, C.K
+        self.dyn = dyn
+        iu = np.triu_indices(N)
+        iu1 = np.triu_indices(N, 1)
+        Htri = np.array(pack_symmetric(C.Hsym[iu]), order="C")
+        Ptri = np.array(C.P[iu1].T, order="C")
+        if C.m_diagonal:
+            minv_d, minv = C.minv_diag.copy(), np.zeros((0, 0))
+        else:
+            minv_d, minv = np.zeros(0), np.ascontiguousarray(cho_solve(C.chol, np.eye(N)))
+        kcdiag = bool(np.all(C.k == np.diag(np.diag(C.k))) and np.all(C.c == np.diag(np.diag(C.c))))
+        XL = np.ascontiguousarray(C.minv(C.L)) if N else np.zeros((0, 3))
+        A0 = C.M * np.eye(3) - C.L.T @ XL
+        f64 = lambda a: np.array(a, dtype=float, order="C")  # noqa: E731  writable copies: one signature
+        self.args = (N, dyn.layout.N, K, dyn.hyp.translation, C.M, f64(C.c0), f64(C.J), f64(C.L),
+                     f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)), Ptri, Htri, C.m_diagonal,
+                     minv_d, minv, kcdiag, f64(np.diag(C.k)), f64(np.diag(C.c)), f64(C.k), f64(C.c),
+                     XL, f64(A0), f64(C.g), f64(C.s0), f64(C.t0), f64(C.Yg), f64(C.Ys), f64(C.Yt),
+                     f64(C.Iws), dyn.gmode.copy(), dyn.smode.copy())
+        self.size = dyn.layout.size
+        self.nacc = 6 + N + 4 * K
+        self.N, self.K, self.Nf = N, K, dyn.layout.N
+        self.nu = 2 * K + 6 + dyn.layout.N
+
+    def _eval(self, t, y):
+        # one packed, freshly allocated float input array: the kernel then always
+        # sees the same types (no recompilation) and a length checked once here
+        u = np.concatenate(self.dyn._inputs(t, y), dtype=float)
+        if u.shape[0] != self.nu:
+            raise ScenarioError(f"inputs: {u.shape[0]} values from the drive and loads, expected {self.nu} "
+                                f"(K gimbal, K spin, f 3, g 3, Q N)")
+        ydot = np.empty(self.size)
+        acc = np.empty(self.nacc)
+        explicit_kernel(y, u, *self.args, ydot, acc)
+        return ydot, acc
+
+    def rhs(self, t, y):
+        y = np.asarray(y, dtype=float)
+        return self._eval(t, y)[0]
+
+    def accelerations(self, t, y) -> dict:
+        _, acc = self._eval(t, np.asarray(y, dtype=float))
+        N, K = self.N, self.K
+        eps = np.zeros(self.Nf)
+        eps[:N] = acc[6:6 + N]
+        o = 6 + N
+        return dict(a=acc[0:3], omegadot=acc[3:6], epsddot=eps, gammaddot=acc[o:o + K],
+                    Omegadot=acc[o + K:o + 2 * K], gimbal_torque=acc[o + 2 * K:o + 3 * K],
+                    spin_torque=acc[o + 3 * K:o + 4 * K])
