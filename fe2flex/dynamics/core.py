@@ -16,7 +16,7 @@ from .hypotheses import HYPOTHESES, hypothesis
 from .inputs import Loads, WheelDrive
 from .kinematics import quaternion_rate, rotation_matrix
 from .layout import StateLayout
-from .solution import ACCEL, NONE, TORQUE, Accelerations
+from .solution import ACCEL, NONE, TORQUE, Accelerations, WheelModes
 from .terms import Constants, state_terms
 
 FORMULATIONS = ("explicit", "coupled")
@@ -68,6 +68,7 @@ class Dynamics:
         if self.hyp.spins == "none":
             smode[:] = NONE
         self.gmode, self.smode = gmode, smode
+        self.modes = WheelModes(gmode, smode, model.wheels.Yg, model.wheels.Iws)
         w = model.wheels
         for j in range(K):
             if gmode[j] == TORQUE and not w.Yg[j] > 0:
@@ -109,7 +110,7 @@ class Dynamics:
     def _accelerations(self, t, y):
         gval, sval, f, g, Q = self._inputs(t, y)
         T = self._terms(y, f, g, Q)
-        return self._solve(self.C, T, self.gmode, self.smode, gval, sval), (f, g, Q)
+        return self._solve(self.C, T, self.modes, gval, sval), (f, g, Q)
 
     def accelerations(self, t: float, y: np.ndarray) -> dict:
         """a (3,) body inertial acceleration of O, omegadot, epsddot (N,), gammaddot,
@@ -176,7 +177,7 @@ class Dynamics:
     def _mass_and_velocity(self, y):
         z3 = np.zeros(3)
         T = self._terms(y, z3, z3, np.zeros(self.model.n_modes))
-        Mb, ix = mass_matrix(self.C, T, self.gmode, self.smode)
+        Mb, ix = mass_matrix(self.C, T, self.modes)
         lay = self.layout
         u = np.zeros(Mb.shape[0])
         u[ix["a"]] = self._velocity_body(y)[: ix["a"].size]

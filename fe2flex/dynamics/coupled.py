@@ -9,18 +9,18 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import skew
-from .solution import ACCEL, NONE, TORQUE, Accelerations
+from .solution import NONE, TORQUE, Accelerations, WheelModes
 from .terms import Constants, Terms
 
 
-def mass_matrix(C: Constants, T: Terms, gmode: np.ndarray, smode: np.ndarray):
+def mass_matrix(C: Constants, T: Terms, modes: WheelModes):
     """The generalized mass matrix over (a if translation, omegadot, epsddot,
     gammaddot and Omegadot of the axes that are degrees of freedom) and the index
     of each block: returns (Mbig, blocks) with blocks a dict of index arrays
     "a", "w", "e", "g", "s" and the wheel numbers "gj", "sj" of the last two."""
-    N, K = C.N, C.K
-    gj = np.flatnonzero(gmode != NONE)
-    sj = np.flatnonzero(smode != NONE)
+    N = C.N
+    gj = np.flatnonzero(modes.gmode != NONE)
+    sj = np.flatnonzero(modes.smode != NONE)
     na = 3 if T.translation else 0
     n = na + 3 + N + gj.size + sj.size
     ia = np.arange(0, na)
@@ -49,11 +49,12 @@ def mass_matrix(C: Constants, T: Terms, gmode: np.ndarray, smode: np.ndarray):
     return Mb, dict(a=ia, w=iw, e=ie, g=ig, s=is_, gj=gj, sj=sj)
 
 
-def solve_coupled(C: Constants, T: Terms, gmode: np.ndarray, smode: np.ndarray,
+def solve_coupled(C: Constants, T: Terms, modes: WheelModes,
                   gval: np.ndarray, sval: np.ndarray) -> Accelerations:
     """Same contract as explicit.solve_explicit, by a dense LU of the full matrix."""
     K = C.K
-    Mb, ix = mass_matrix(C, T, gmode, smode)
+    Mb, ix = mass_matrix(C, T, modes)
+    gmode, smode = modes.gmode, modes.smode
     gj, sj = ix["gj"], ix["sj"]
     n = Mb.shape[0]
     rhs = np.zeros(n)

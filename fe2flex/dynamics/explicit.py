@@ -10,25 +10,23 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import skew
-from .solution import ACCEL, NONE, TORQUE, Accelerations
-from .terms import Constants, Terms
+from .solution import Accelerations, WheelModes
+from .terms import Constants, Terms, weighted_outer
 
 
-def solve_explicit(C: Constants, T: Terms, gmode: np.ndarray, smode: np.ndarray,
+def solve_explicit(C: Constants, T: Terms, modes: WheelModes,
                    gval: np.ndarray, sval: np.ndarray) -> Accelerations:
-    """Accelerations and motor torques from the terms at one state. gmode, smode
-    (K,) codes TORQUE | ACCEL | NONE; gval, sval (K,) the torque (N m) or the
+    """Accelerations and motor torques from the terms at one state. modes: how
+    each gimbal and spin is driven; gval, sval (K,) the torque (N m) or the
     prescribed acceleration (rad/s^2) of each gimbal and spin."""
     g_axes, s = C.g, T.s
-    tg, ag = gmode == TORQUE, gmode == ACCEL
-    ts, as_ = smode == TORQUE, smode == ACCEL
-    Psi = T.Psi0.copy()
-    Jp = T.JT.copy()
-    # torque-driven: gammaddot = (G + bg)/Yg - g.omegadot, Omegadot = (S + bs)/Iws - s.omegadot
-    Psi -= (gval + T.bg)[tg] @ g_axes[tg] + (sval + T.bs)[ts] @ s[ts]
-    Jp -= (np.einsum("j,ja,jb->ab", C.Yg[tg], g_axes[tg], g_axes[tg])
-           + np.einsum("j,ja,jb->ab", C.Iws[ts], s[ts], s[ts]))
-    Psi -= T.gcol[:, ag] @ gval[ag] + T.scol[:, as_] @ sval[as_]
+    tg, ag, ts, as_ = modes.tg, modes.ag, modes.ts, modes.as_
+    # torque-driven: gammaddot = (G + bg)/Yg - g.omegadot, Omegadot = (S + bs)/Iws - s.omegadot,
+    # so Yg g g^T and Iws s s^T leave J_T and (G + bg) g, (S + bs) s enter Psi;
+    # prescribed: Yg gammaddot g and Iws Omegadot s are known terms of Psi
+    Psi = T.Psi0 - (tg * (gval + T.bg) + ag * C.Yg * gval) @ g_axes \
+        - (ts * (sval + T.bs) + as_ * C.Iws * sval) @ s
+    Jp = T.JT - weighted_outer(C.Yg * tg, g_axes) - weighted_outer(C.Iws * ts, s)
 
     X = C.minv(np.column_stack((T.Lb.T, T.St.T, T.Theta)))   # m^-1 [L^T, S~^T, Theta] (N,7)
     XL, XS, XT = X[:, 0:3], X[:, 3:6], X[:, 6]
@@ -38,20 +36,18 @@ def solve_explicit(C: Constants, T: Terms, gmode: np.ndarray, smode: np.ndarray,
         A = T.M * np.eye(3) - T.Lb @ XL
         B = -skew(T.c) - T.Lb @ XS
         r1 = T.Phi - T.Lb @ XT
-        DiC_r2 = np.linalg.solve(D, np.column_stack((B.T, r2)))   # D^-1 [C, r2], C = B^T
-        a = np.linalg.solve(A - B @ DiC_r2[:, :3], r1 - B @ DiC_r2[:, 3])
-        omegadot = DiC_r2[:, 3] - DiC_r2[:, :3] @ a
+        Di = np.linalg.inv(D)
+        DiC, Dir2 = Di @ B.T, Di @ r2                          # D^-1 C (C = B^T), D^-1 r2
+        a = np.linalg.solve(A - B @ DiC, r1 - B @ Dir2)
+        omegadot = Dir2 - DiC @ a
     else:
         a = np.zeros(3)
         omegadot = np.linalg.solve(D, r2)
     epsddot = XT - XL @ a - XS @ omegadot
 
     gw, sw = g_axes @ omegadot, s @ omegadot
-    gdd = np.where(tg, (gval + T.bg) / np.where(tg, C.Yg, 1.0) - gw, np.where(ag, gval, 0.0))
-    Odd = np.where(ts, (sval + T.bs) / np.where(ts, C.Iws, 1.0) - sw, np.where(as_, sval, 0.0))
-    Gt = np.where(tg, gval, np.where(ag, C.Yg * (gw + gdd) - T.bg, 0.0))
-    St = np.where(ts, sval, np.where(as_, C.Iws * (sw + Odd) - T.bs, 0.0))
-    none_g, none_s = gmode == NONE, smode == NONE
-    Gt[none_g] = 0.0
-    St[none_s] = 0.0
+    gdd = tg * ((gval + T.bg) / modes.Yg_t - gw) + ag * gval
+    Odd = ts * ((sval + T.bs) / modes.Iws_t - sw) + as_ * sval
+    Gt = tg * gval + ag * (C.Yg * (gw + gdd) - T.bg)
+    St = ts * sval + as_ * (C.Iws * (sw + Odd) - T.bs)
     return Accelerations(a, omegadot, epsddot, gdd, Odd, Gt, St)

@@ -2,13 +2,13 @@
 
 The same equations as terms.py + explicit.py (the numpy reference the tests
 compare it with), written as loops so one call costs a few microseconds plus the
-O(N^2) sums. Hypotheses full, rigid and no-translation. Why the packed arrays:
-H_ik + H_ki is symmetric both as a 3x3 block and in (i, k), and P_ik = -P_ki, so
-only the upper triangles in (i, k) are stored (halving the memory each call reads):
+O(N^2) sums. Hypotheses full, rigid and no-translation. The packed arrays:
 
-  Htri (6, N(N+1)/2): (H_ik + H_ki) for k >= i, row-major over (i, k), the six
-      components (00, 11, 22, 01, 02, 12) of the symmetric block;
-  Ptri (3, N(N-1)/2): P_ik for k > i.
+  H6 (6, N, N): (H_ik + H_ki) as the six components (00, 11, 22, 01, 02, 12) of
+      the symmetric 3x3 block (two thirds of the memory of the full blocks);
+  P3 (3, N, N): P3[d, k, j] = P_kj,d.
+Both are read by contiguous dot products (a triangle-only storage with scattered
+updates halves the memory but measured 2.5x slower: it does not vectorise).
 m^-1 is precomputed once (from the Cholesky factor) as a matrix, or a vector of
 1/m_ii when m is diagonal; likewise k and c are used as vectors when diagonal.
 """
@@ -49,6 +49,17 @@ def _inv3(A, out):
 
 
 @njit(cache=True)
+def _unpack_symmetric(v):
+    """(6,) components (00, 11, 22, 01, 02, 12) -> symmetric (3,3)."""
+    X = np.empty((3, 3))
+    X[0, 0], X[1, 1], X[2, 2] = v[0], v[1], v[2]
+    X[0, 1] = X[1, 0] = v[3]
+    X[0, 2] = X[2, 0] = v[4]
+    X[1, 2] = X[2, 1] = v[5]
+    return X
+
+
+@njit(cache=True)
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
@@ -56,39 +67,31 @@ def _cross(a, b, out):
 
 
 @njit(cache=True, fastmath=True)
-def _pq_sums(N, Ptri, Htri, eps, ed, Pe, Pd, Y):
+def _pq_sums(N, P3, H6, eps, ed, Pe, Pd, Y):
     """Pe[:, k] = sum_j P_kj eps_j, Pd[:, k] = sum_j P_kj epsdot_j,
-    Y[:, i] = sum_k (H_ik + H_ki) eps_k (packed symmetric), from the triangles."""
+    Y[:, i] = sum_k (H_ik + H_ki) eps_k (packed symmetric): the O(N^2) part,
+    written as contiguous dot products so that they vectorise."""
     for d in range(3):
         for k in range(N):
-            base = k * (2 * N - k - 1) // 2 - k - 1
-            ek = eps[k]
-            edk = ed[k]
             sa = 0.0
             sb = 0.0
-            for j in range(k + 1, N):
-                p = Ptri[d, base + j]
+            for j in range(N):
+                p = P3[d, k, j]
                 sa += p * eps[j]
                 sb += p * ed[j]
-                Pe[d, j] -= p * ek
-                Pd[d, j] -= p * edk
-            Pe[d, k] += sa
-            Pd[d, k] += sb
+            Pe[d, k] = sa
+            Pd[d, k] = sb
     for c in range(6):
         for i in range(N):
-            base = i * (2 * N - i + 1) // 2 - i
-            ei = eps[i]
-            s = Htri[c, base + i] * ei
-            for k in range(i + 1, N):
-                h = Htri[c, base + k]
-                s += h * eps[k]
-                Y[c, k] += h * ei
-            Y[c, i] += s
+            sy = 0.0
+            for k in range(N):
+                sy += H6[c, i, k] * eps[k]
+            Y[c, i] = sy
 
 
 @njit(cache=True)
 def explicit_kernel(y, u, N, Nf, K, trans,
-                    M, c0, J, L, S, G6, Ptri, Htri, mdiag, minv_d, minv, kcdiag, k_d, c_d, kmat, cmat,
+                    M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, kcdiag, k_d, c_d, kmat, cmat,
                     XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
     """Fill ydot (state rate) and acc = [a(3), omegadot(3), epsddot(N), gammaddot(K),
     Omegadot(K), gimbal_torque(K), spin_torque(K)] at the state y, with the inputs
@@ -113,7 +116,7 @@ def explicit_kernel(y, u, N, Nf, K, trans,
     Pe = np.zeros((3, N))
     Pd = np.zeros((3, N))
     Y = np.zeros((6, N))
-    _pq_sums(N, Ptri, Htri, eps, ed, Pe, Pd, Y)
+    _pq_sums(N, P3, H6, eps, ed, Pe, Pd, Y)
 
     # J_T = J + sum G_i eps_i + 1/2 sum_i Y_i eps_i + wheels; Jdot = sum (G_i + Y_i) epsdot_i
     JT6 = np.zeros(6)
@@ -125,16 +128,8 @@ def explicit_kernel(y, u, N, Nf, K, trans,
             b_ += (G6[c, i] + Y[c, i]) * ed[i]
         JT6[c] = a_
         Jd6[c] = b_
-    JT = np.empty((3, 3))
-    Jd = np.empty((3, 3))
-    JT[0, 0], JT[1, 1], JT[2, 2] = JT6[0], JT6[1], JT6[2]
-    JT[0, 1] = JT[1, 0] = JT6[3]
-    JT[0, 2] = JT[2, 0] = JT6[4]
-    JT[1, 2] = JT[2, 1] = JT6[5]
-    Jd[0, 0], Jd[1, 1], Jd[2, 2] = Jd6[0], Jd6[1], Jd6[2]
-    Jd[0, 1] = Jd[1, 0] = Jd6[3]
-    Jd[0, 2] = Jd[2, 0] = Jd6[4]
-    Jd[1, 2] = Jd[2, 1] = Jd6[5]
+    JT = _unpack_symmetric(JT6)
+    Jd = _unpack_symmetric(Jd6)
     for a in range(3):
         for b in range(3):
             JT[a, b] += J[a, b]
@@ -384,10 +379,8 @@ class NumbaKernel:
         C = dyn.C
         N, K = C.N, C.K
         self.dyn = dyn
-        iu = np.triu_indices(N)
-        iu1 = np.triu_indices(N, 1)
-        Htri = np.array(pack_symmetric(C.Hsym[iu]), order="C")
-        Ptri = np.array(C.P[iu1].T, order="C")
+        H6 = np.array(pack_symmetric(C.Hsym), order="C")
+        P3 = np.array(C.P.transpose(2, 0, 1), order="C")
         if C.m_diagonal:
             minv_d, minv = C.minv_diag.copy(), np.zeros((0, 0))
         else:
@@ -397,7 +390,7 @@ class NumbaKernel:
         A0 = C.M * np.eye(3) - C.L.T @ XL
         f64 = lambda a: np.array(a, dtype=float, order="C")  # noqa: E731  writable copies: one signature
         self.args = (N, dyn.layout.N, K, dyn.hyp.translation, C.M, f64(C.c0), f64(C.J), f64(C.L),
-                     f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)), Ptri, Htri, C.m_diagonal,
+                     f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)), P3, H6, C.m_diagonal,
                      minv_d, minv, kcdiag, f64(np.diag(C.k)), f64(np.diag(C.c)), f64(C.k), f64(C.c),
                      XL, f64(A0), f64(C.g), f64(C.s0), f64(C.t0), f64(C.Yg), f64(C.Ys), f64(C.Yt),
                      f64(C.Iws), dyn.gmode.copy(), dyn.smode.copy())

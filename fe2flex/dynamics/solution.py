@@ -10,6 +10,22 @@ import numpy as np
 TORQUE, ACCEL, NONE = 0, 1, 2
 
 
+class WheelModes:
+    """Per wheel axis mode codes (K,) and the float masks both solvers use:
+    tg, ag (gimbal torque / acceleration driven), ts, as_ (spin), with Yg_t, Iws_t
+    the inertias where torque-driven and 1 elsewhere (safe divisors)."""
+
+    def __init__(self, gmode: np.ndarray, smode: np.ndarray, Yg: np.ndarray, Iws: np.ndarray):
+        self.gmode = np.asarray(gmode, dtype=np.int64)
+        self.smode = np.asarray(smode, dtype=np.int64)
+        self.tg = (self.gmode == TORQUE).astype(float)
+        self.ag = (self.gmode == ACCEL).astype(float)
+        self.ts = (self.smode == TORQUE).astype(float)
+        self.as_ = (self.smode == ACCEL).astype(float)
+        self.Yg_t = np.where(self.gmode == TORQUE, Yg, 1.0)
+        self.Iws_t = np.where(self.smode == TORQUE, Iws, 1.0)
+
+
 @dataclass
 class Accelerations:
     """a (3,) m/s^2 inertial acceleration of O in body components; omegadot (3,)

@@ -109,6 +109,16 @@ class Terms:
     t: np.ndarray
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for 3-vectors (np.cross costs ~10 us of overhead per call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def weighted_outer(w: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """sum_j w_j X_j X_j^T (3,3) for X (K,3)."""
+    return (w[:, None] * X).T @ X
+
+
 def wheel_axes(C: Constants, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """s_j, t_j (K,3) at gimbal angles gamma (MODEL.md section 1)."""
     cg, sg = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
@@ -123,8 +133,7 @@ def state_terms(C: Constants, hyp: Hypothesis, omega, eps, eps_dot, gamma, gamma
     N = C.N
     s, t = wheel_axes(C, gamma)
     Yg, Ys, Yt, Iws = C.Yg, C.Ys, C.Yt, C.Iws
-    Iw = (np.einsum("j,ja,jb->ab", Yg, C.g, C.g) + np.einsum("j,ja,jb->ab", Ys, s, s)
-          + np.einsum("j,ja,jb->ab", Yt, t, t))
+    Iw = weighted_outer(Yg, C.g) + weighted_outer(Ys, s) + weighted_outer(Yt, t)
     ws = s @ omega
     wt = t @ omega
     ww = np.outer(omega, omega).reshape(9)
@@ -142,7 +151,7 @@ def state_terms(C: Constants, hyp: Hypothesis, omega, eps, eps_dot, gamma, gamma
         gcol = np.zeros((3, C.K))
         if hyp.spins == "linear":
             scol = (Iws[:, None] * s).T
-            Psi0 = Psi0 - np.cross(omega, (Iws * Omega) @ s)
+            Psi0 = Psi0 - cross(omega, (Iws * Omega) @ s)
         else:
             scol = np.zeros((3, C.K))
         return Terms(False, C.M, c, C.L.T, JT, St, gcol, scol, np.zeros(3), Psi0, Theta, zK, zK, s, t)
@@ -155,12 +164,12 @@ def state_terms(C: Constants, hyp: Hypothesis, omega, eps, eps_dot, gamma, gamma
     JT = C.J + ((C.G9.T @ eps) + 0.5 * (Y9.T @ eps)).reshape(3, 3) + Iw
     c = C.c0 + C.L.T @ eps
     Le = C.L.T @ eps_dot
-    Phi = f - np.cross(omega, np.cross(omega, c)) - 2.0 * np.cross(omega, Le)
+    Phi = f - cross(omega, cross(omega, c)) - 2.0 * cross(omega, Le)
     Jdot = ((C.G9 + Y9).T @ eps_dot).reshape(3, 3)  # sum_i (G_i + sum_k (H_ik + H_ki) eps_k) epsdot_i
     gd = gamma_dot
     gyro = ((Iws * Omega * gd) @ t + ((Ys - Yt) * gd * ws) @ t + ((Ys - Yt) * gd * wt) @ s
-            + np.cross(omega, (Yg * gd) @ C.g + (Iws * Omega) @ s))
-    Psi0 = (g - np.cross(omega, JT @ omega) - np.cross(omega, St @ eps_dot) - Jdot @ omega - gyro)
+            + cross(omega, (Yg * gd) @ C.g + (Iws * Omega) @ s))
+    Psi0 = (g - cross(omega, JT @ omega) - cross(omega, St @ eps_dot) - Jdot @ omega - gyro)
     Theta = damp_stiff + 2.0 * (Pd @ omega) + 0.5 * ((C.G9 + Y9) @ ww)
     bg = (Ys - Yt) * ws * wt + Iws * Omega * wt
     bs = -Iws * gd * wt

@@ -1,0 +1,90 @@
+"""Cost of one right-hand side against the number of modes N (issue 4, "Speed").
+
+Four VSCMGs in a pyramid (skew angle 54.74 deg), both axes torque-driven; a
+synthetic normal-mode model (diagonal modal mass, stiffness and damping; dense
+random L, S, G, P, H with the symmetries of MODEL.md section 2). For each N: the
+explicit form in numpy (the reference) and compiled with numba, and the coupled
+form (dense LU of the 6+N+2K mass matrix, numpy/LAPACK). Times are the best of
+several repeats (the least disturbed by other load on the machine), in us.
+
+    python benchmarks/bench_rhs.py [N ...]
+"""
+from __future__ import annotations
+
+import sys
+import timeit
+
+import numpy as np
+
+from fe2flex.dynamics import Dynamics, WheelDrive, numba_available
+from fe2flex.model import FlexModel, WheelCluster
+
+N_VALUES = (0, 10, 20, 50, 100, 200, 400)
+
+
+def pyramid(K: int = 4, beta: float = np.deg2rad(54.74)) -> WheelCluster:
+    phi = np.arange(K) * 2 * np.pi / K
+    g = np.column_stack((np.sin(beta) * np.cos(phi), np.sin(beta) * np.sin(phi), np.full(K, np.cos(beta))))
+    s0 = np.column_stack((-np.sin(phi), np.cos(phi), np.zeros(K)))
+    pos = 0.5 * np.column_stack((np.cos(phi), np.sin(phi), np.zeros(K)))
+    return WheelCluster(position=pos, gimbal_axis=g, spin_axis=s0, mass=np.full(K, 5.0), Yg=np.full(K, 0.02),
+                        Ys=np.full(K, 0.06), Yt=np.full(K, 0.03), Iws=np.full(K, 0.05), kind=("vscmg",) * K)
+
+
+def synthetic_model(N: int, seed: int = 0) -> FlexModel:
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(N, 3, 3)) * 0.3
+    P = rng.normal(size=(N, N, 3)) * 0.05
+    H = rng.normal(size=(N, N, 3, 3)) * 0.05
+    w = 2 * np.pi * np.linspace(0.5, 50.0, N)
+    model = FlexModel(mass=500.0, first_moment=np.zeros(3), inertia=np.diag([400.0, 350.0, 300.0]),
+                      frequency=w / (2 * np.pi), modal_mass=np.eye(N), modal_stiffness=np.diag(w ** 2),
+                      modal_damping=np.diag(2 * 0.005 * w), L=rng.normal(size=(N, 3)) * 0.5,
+                      S=rng.normal(size=(N, 3)) * 0.5, G=G + G.transpose(0, 2, 1), P=P - P.transpose(1, 0, 2),
+                      H=H + H.transpose(1, 0, 3, 2))
+    return model.with_wheels(pyramid())
+
+
+def time_rhs(dyn: Dynamics, y: np.ndarray) -> float:
+    """Best per-call time of dyn.rhs over several repeats, us."""
+    dyn.rhs(0.0, y)
+    one = timeit.timeit(lambda: dyn.rhs(0.0, y), number=3) / 3
+    number = max(3, int(0.05 / max(one, 1e-7)))
+    return min(timeit.repeat(lambda: dyn.rhs(0.0, y), number=number, repeat=5)) / number * 1e6
+
+
+def main(n_values=N_VALUES) -> list[dict]:
+    rows = []
+    has_numba = numba_available()
+    for N in n_values:
+        model = synthetic_model(N)
+        K = model.n_wheels
+        drive = WheelDrive(["torque"] * K, ["torque"] * K,
+                           lambda t, y, v=np.full(K, 0.01): (v, v))
+        rng = np.random.default_rng(1)
+        dyns = {name: Dynamics(model, drive, formulation=form, backend=be)
+                for name, form, be in (("explicit-numpy", "explicit", "numpy"),
+                                       ("explicit-numba", "explicit", "numba" if has_numba else "numpy"),
+                                       ("coupled", "coupled", "numpy"))}
+        lay = dyns["coupled"].layout
+        y = lay.pack(omega=rng.normal(size=3) * 0.1, eps=rng.normal(size=N) * 1e-3,
+                     eps_dot=rng.normal(size=N) * 1e-2, gimbal_angle=rng.uniform(-1, 1, K),
+                     gimbal_rate=rng.normal(size=K) * 0.1, wheel_speed=np.full(K, 300.0),
+                     velocity=rng.normal(size=3) * 0.01)
+        row = {"N": N, **{name: time_rhs(d, y) for name, d in dyns.items()}}
+        rows.append(row)
+        print_row(row, header=len(rows) == 1)
+    return rows
+
+
+def print_row(row: dict, header: bool = False) -> None:
+    if header:
+        print(f"{'N':>5} {'explicit-numpy':>15} {'explicit-numba':>15} {'coupled':>12} "
+              f"{'coupled/numpy':>14} {'coupled/numba':>14}   (us per right-hand side)")
+    print(f"{row['N']:>5} {row['explicit-numpy']:>15.1f} {row['explicit-numba']:>15.1f} {row['coupled']:>12.1f} "
+          f"{row['coupled'] / row['explicit-numpy']:>14.1f} {row['coupled'] / row['explicit-numba']:>14.1f}",
+          flush=True)
+
+
+if __name__ == "__main__":
+    main(tuple(int(a) for a in sys.argv[1:]) or N_VALUES)
