@@ -2,10 +2,11 @@
 
 Four VSCMGs in a pyramid (skew angle 54.74 deg), both axes torque-driven; a
 synthetic normal-mode model (diagonal modal mass, stiffness and damping; dense
-random L, S, G, P, H with the symmetries of MODEL.md section 2). For each N: the
-explicit form in numpy (the reference) and compiled with numba, and the coupled
-form (dense LU of the 6+N+2K mass matrix, numpy/LAPACK). Times are the best of
-several repeats (the least disturbed by other load on the machine), in us.
+random L, S, G, P, H with the symmetries of MODEL.md section 2). For each N, the
+explicit form (MODEL.md section 4) and the coupled form (section 5: dense LU of
+the 6+N+2K mass matrix, LAPACK), each in numpy (the reference) and compiled with
+numba. Times are the best of several repeats (the least disturbed by other load
+on the machine), in us per call.
 
     python benchmarks/bench_rhs.py [N ...]
 """
@@ -50,7 +51,7 @@ def time_rhs(dyn: Dynamics, y: np.ndarray) -> float:
     dyn.rhs(0.0, y)
     one = timeit.timeit(lambda: dyn.rhs(0.0, y), number=3) / 3
     number = max(3, int(0.05 / max(one, 1e-7)))
-    return min(timeit.repeat(lambda: dyn.rhs(0.0, y), number=number, repeat=5)) / number * 1e6
+    return min(timeit.repeat(lambda: dyn.rhs(0.0, y), number=number, repeat=7)) / number * 1e6
 
 
 def main(n_values=N_VALUES) -> list[dict]:
@@ -62,11 +63,10 @@ def main(n_values=N_VALUES) -> list[dict]:
         drive = WheelDrive(["torque"] * K, ["torque"] * K,
                            lambda t, y, v=np.full(K, 0.01): (v, v))
         rng = np.random.default_rng(1)
-        dyns = {name: Dynamics(model, drive, formulation=form, backend=be)
-                for name, form, be in (("explicit-numpy", "explicit", "numpy"),
-                                       ("explicit-numba", "explicit", "numba" if has_numba else "numpy"),
-                                       ("coupled", "coupled", "numpy"))}
-        lay = dyns["coupled"].layout
+        fast = "numba" if has_numba else "numpy"
+        dyns = {f"{form}-{be}": Dynamics(model, drive, formulation=form, backend=b)
+                for form in ("explicit", "coupled") for be, b in (("numpy", "numpy"), ("numba", fast))}
+        lay = dyns["explicit-numpy"].layout
         y = lay.pack(omega=rng.normal(size=3) * 0.1, eps=rng.normal(size=N) * 1e-3,
                      eps_dot=rng.normal(size=N) * 1e-2, gimbal_angle=rng.uniform(-1, 1, K),
                      gimbal_rate=rng.normal(size=K) * 0.1, wheel_speed=np.full(K, 300.0),
@@ -77,13 +77,16 @@ def main(n_values=N_VALUES) -> list[dict]:
     return rows
 
 
+COLUMNS = ("explicit-numpy", "coupled-numpy", "explicit-numba", "coupled-numba")
+
+
 def print_row(row: dict, header: bool = False) -> None:
     if header:
-        print(f"{'N':>5} {'explicit-numpy':>15} {'explicit-numba':>15} {'coupled':>12} "
-              f"{'coupled/numpy':>14} {'coupled/numba':>14}   (us per right-hand side)")
-    print(f"{row['N']:>5} {row['explicit-numpy']:>15.1f} {row['explicit-numba']:>15.1f} {row['coupled']:>12.1f} "
-          f"{row['coupled'] / row['explicit-numpy']:>14.1f} {row['coupled'] / row['explicit-numba']:>14.1f}",
-          flush=True)
+        print("us per right-hand side; ratio = coupled / explicit with the same backend")
+        print(f"{'N':>5} " + " ".join(f"{c:>15}" for c in COLUMNS) + f" {'ratio numpy':>12} {'ratio numba':>12}")
+    print(f"{row['N']:>5} " + " ".join(f"{row[c]:>15.1f}" for c in COLUMNS)
+          + f" {row['coupled-numpy'] / row['explicit-numpy']:>12.1f}"
+          f" {row['coupled-numba'] / row['explicit-numba']:>12.1f}", flush=True)
 
 
 if __name__ == "__main__":

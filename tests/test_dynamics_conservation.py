@@ -98,3 +98,37 @@ def test_singh_does_not_conserve_energy_when_omega_changes():
     y = random_state(rng, dyn.layout)
     assert "energy" not in dyn.conserves
     assert abs(_rate(_energy(dyn), y, dyn.rhs(0.0, y))) > 1e-4 * sum(dyn.energy(y))
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_a_free_integrated_run_keeps_energy_and_momenta_to_1e_9(backend):
+    """Along a whole solve_ivp run (DOP853, rtol 1e-12) of a free undamped cloud
+    model with four torque-free wheels of every kind, E, P and H stay constant."""
+    from scipy.integrate import solve_ivp
+    if backend == "numba":
+        pytest.importorskip("numba")
+    rng = np.random.default_rng(11)
+    model = _free_model(rng, 3, 4)
+    dyn = Dynamics(model, WheelDrive(["torque"] * 4, ["torque"] * 4), backend=backend)
+    y0 = random_state(rng, dyn.layout, omega=0.2, eps=0.02, rates=0.05, wheel_speed=20.0)
+    sol = solve_ivp(dyn.rhs, (0.0, 2.0), y0, method="DOP853", rtol=1e-12, atol=1e-12)
+    assert sol.success
+    y1 = sol.y[:, -1]
+    E0, E1 = sum(dyn.energy(y0)), sum(dyn.energy(y1))
+    (P0, H0), (P1, H1) = dyn.momentum(y0), dyn.momentum(y1)
+    assert abs(E1 - E0) < 1e-9 * E0
+    assert np.linalg.norm(P1 - P0) < 1e-9 * np.linalg.norm(P0)
+    assert np.linalg.norm(H1 - H0) < 1e-9 * np.linalg.norm(H0)
+    assert abs(np.linalg.norm(y1[dyn.layout.quaternion]) - 1.0) < 1e-9
+
+
+def test_attitude_depends_on_the_quaternion_direction_only():
+    rng = np.random.default_rng(12)
+    dyn = Dynamics(random_model(rng, 3, 2), backend="numpy")
+    y = random_state(rng, dyn.layout)
+    z = y.copy()
+    z[dyn.layout.quaternion] *= 1.7
+    a, b = dyn.rhs(0.0, y), dyn.rhs(0.0, z)
+    same = np.ones(dyn.layout.size, bool)
+    same[dyn.layout.quaternion] = False
+    assert np.allclose(a[same], b[same], rtol=1e-14, atol=1e-14)

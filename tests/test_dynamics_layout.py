@@ -56,3 +56,19 @@ def test_norm_correction_is_radial_so_the_attitude_rate_is_unchanged():
                           [w[2], w[1], -w[0], 0]]) @ q
     assert np.allclose(tangential, qd0)   # qd0 is orthogonal to q: it turns q only
     assert (qd @ q) < 0    # |q| > 1 decays
+
+
+def test_drive_and_loads_of_the_wrong_length_are_errors_naming_them():
+    from fe2flex.dynamics import Dynamics, Loads, WheelDrive
+    from fe2flex.model import FlexModel
+    from dynamics_fixtures import random_wheels
+    model = FlexModel.rigid(10.0, np.eye(3)).with_wheels(random_wheels(np.random.default_rng(0), 2))
+    y = StateLayout(0, 2).pack()
+    bad_drive = WheelDrive(["torque"] * 2, ["torque"] * 2, lambda t, y: (np.zeros(3), np.zeros(2)))
+    with pytest.raises(ScenarioError, match="drive inputs"):
+        Dynamics(model, bad_drive, backend="numpy").rhs(0.0, y)
+    bad_loads = Loads(lambda t, y: (np.zeros(3), np.zeros(2), None))
+    with pytest.raises(ScenarioError, match="loads"):
+        Dynamics(model, loads=bad_loads).rhs(0.0, y)
+    with pytest.raises(ScenarioError, match="3 wheels, but the model has 2"):
+        Dynamics(model, WheelDrive(["torque"] * 3, ["torque"] * 3))

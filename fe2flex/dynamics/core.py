@@ -37,9 +37,9 @@ class Dynamics:
 
     hypotheses: one of HYPOTHESES (hypotheses.py says what each drops);
     formulation: "explicit" (MODEL.md section 4) or "coupled" (section 5);
-    backend: "numpy" (the reference), "numba" (compiled explicit path for the
-    hypotheses full, rigid and no-translation; others fall back to numpy) or
-    "auto" (numba when importable). The state layout keeps the model's N and K
+    backend: "numpy" (the reference), "numba" (compiled path, both formulations,
+    for the hypotheses full, rigid and no-translation; the others fall back to
+    numpy) or "auto" (numba when importable). The state layout keeps the model's N and K
     whatever the hypothesis, so runs under different hypotheses compare directly.
     """
 
@@ -80,7 +80,7 @@ class Dynamics:
         self.backend = "numpy"
         self._kernel = None
         wants_numba = backend == "numba" or (backend == "auto" and numba_available())
-        if wants_numba and formulation == "explicit" and not self.hyp.reduced:
+        if wants_numba and not self.hyp.reduced:
             from .fast import NumbaKernel
             self._kernel = NumbaKernel(self)
             self.backend = "numba"
@@ -137,9 +137,10 @@ class Dynamics:
         lay, n = self.layout, self.C.N
         yd = np.zeros(lay.size)
         q = y[lay.quaternion]
+        A = rotation_matrix(q)
         if self.hyp.translation:
             yd[lay.position] = y[lay.velocity]
-            yd[lay.velocity] = rotation_matrix(q) @ acc.a
+            yd[lay.velocity] = A @ acc.a
         yd[lay.quaternion] = quaternion_rate(q, y[lay.omega])
         yd[lay.omega] = acc.omegadot
         e0 = lay.eps.start
@@ -150,20 +151,22 @@ class Dynamics:
         yd[lay.gimbal_angle] = np.where(gfree, y[lay.gimbal_rate], 0.0)
         yd[lay.gimbal_rate] = acc.gammaddot
         yd[lay.wheel_speed] = acc.Omegadot
-        yd[lay.work] = self._power(y, acc, f, g, Q)
+        yd[lay.work] = self._power(y, acc, f, g, Q, A)
         return yd
 
     # -- diagnostics (MODEL.md section 6) -------------------------------------
-    def _velocity_body(self, y):
+    def _velocity_body(self, y, A=None):
+        """v, the velocity of O in body components (0 without translation)."""
         if not self.hyp.translation:
             return np.zeros(3)
-        return rotation_matrix(y[self.layout.quaternion]).T @ y[self.layout.velocity]
+        A = rotation_matrix(y[self.layout.quaternion]) if A is None else A
+        return A.T @ y[self.layout.velocity]
 
-    def _power(self, y, acc: Accelerations, f, g, Q) -> float:
+    def _power(self, y, acc: Accelerations, f, g, Q, A=None) -> float:
         lay, n = self.layout, self.C.N
         ed = y[lay.eps_dot][:n]
         gfree, sfree = self.gmode != NONE, self.smode != NONE
-        return float(f @ self._velocity_body(y) + g @ y[lay.omega] + Q[:n] @ ed - ed @ self.C.c @ ed
+        return float(f @ self._velocity_body(y, A) + g @ y[lay.omega] + Q[:n] @ ed - ed @ self.C.c @ ed
                      + acc.gimbal_torque[gfree] @ y[lay.gimbal_rate][gfree]
                      + acc.spin_torque[sfree] @ y[lay.wheel_speed][sfree])
 

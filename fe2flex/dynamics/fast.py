@@ -90,15 +90,10 @@ def _pq_sums(N, P3, H6, eps, ed, Pe, Pd, Y):
 
 
 @njit(cache=True)
-def explicit_kernel(y, u, N, Nf, K, trans,
-                    M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, kcdiag, k_d, c_d, kmat, cmat,
-                    XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
-    """Fill ydot (state rate) and acc = [a(3), omegadot(3), epsddot(N), gammaddot(K),
-    Omegadot(K), gimbal_torque(K), spin_torque(K)] at the state y, with the inputs
-    u = [gimbal values (K), spin values (K), f (3), g (3), Q (Nf)]. Equations of
-    MODEL.md sections 3-4 exactly as terms.py/explicit.py (see there)."""
-    gval = u[0:K]
-    sval = u[K:2 * K]
+def _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d, c_d, kmat, cmat, gax, s0, t0, Yg, Ys, Yt, Iws):
+    """The terms of MODEL.md section 3 at the state y with inputs u (as
+    terms.state_terms): J_T (with the wheels), S~ (3,N), c, Phi, Psi0, Theta,
+    bg, bs, s (K,3)."""
     f = u[2 * K:2 * K + 3]
     g = u[2 * K + 3:2 * K + 6]
     Q = u[2 * K + 6:2 * K + 6 + N]
@@ -208,7 +203,17 @@ def explicit_kernel(y, u, N, Nf, K, trans,
             for i in range(N):
                 acc_ += cmat[k, i] * ed[i] + kmat[k, i] * eps[i]
             Theta[k] -= acc_
+    return JT, St, cc, Phi, Psi, Theta, bg, bs, s
 
+
+@njit(cache=True)
+def _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, mdiag, minv_d, minv,
+                    XL, A0, gax, Yg, Iws, gmode, smode, acc):
+    """MODEL.md section 4 from the terms (as explicit.solve_explicit): fills acc =
+    [a(3), omegadot(3), epsddot(N), gammaddot(K), Omegadot(K), gimbal_torque(K),
+    spin_torque(K)]. JT and Psi are overwritten."""
+    gval = u[0:K]
+    sval = u[K:2 * K]
     # wheel axes: torque-driven fold into J_T and Psi, prescribed ones into Psi
     for j in range(K):
         if gmode[j] == TORQUE:
@@ -299,8 +304,15 @@ def explicit_kernel(y, u, N, Nf, K, trans,
     for k in range(N):
         acc[6 + k] = XT[k] - (XL[k, 0] * av[0] + XL[k, 1] * av[1] + XL[k, 2] * av[2]) \
             - (XS[k, 0] * wd[0] + XS[k, 1] * wd[1] + XS[k, 2] * wd[2])
+    _wheel_accelerations(N, K, wd, s, u, bg, bs, gax, Yg, Iws, gmode, smode, acc)
+
+
+@njit(cache=True)
+def _wheel_accelerations(N, K, wd, s, u, bg, bs, gax, Yg, Iws, gmode, smode, acc):
+    """Wheel accelerations and motor torques into acc once omegadot = wd is known."""
+    gval = u[0:K]
+    sval = u[K:2 * K]
     o_a = 6 + N
-    power = 0.0
     for j in range(K):
         gw = gax[j, 0] * wd[0] + gax[j, 1] * wd[1] + gax[j, 2] * wd[2]
         sw = s[j, 0] * wd[0] + s[j, 1] * wd[1] + s[j, 2] * wd[2]
@@ -320,9 +332,29 @@ def explicit_kernel(y, u, N, Nf, K, trans,
         acc[o_a + K + j] = Odd
         acc[o_a + 2 * K + j] = Gt
         acc[o_a + 3 * K + j] = Stq
-        power += Gt * y[o_gd + j] + Stq * y[o_O + j]
 
-    # kinematics and the state rate
+
+
+@njit(cache=True)
+def _rate(y, u, N, Nf, K, trans, kcdiag, c_d, cmat, acc, ydot):
+    """The state rate from the accelerations (kinematics of kinematics.py, power
+    of MODEL.md section 6 into the work slot)."""
+    f = u[2 * K:2 * K + 3]
+    g = u[2 * K + 3:2 * K + 6]
+    Q = u[2 * K + 6:2 * K + 6 + N]
+    o_e = 13
+    o_ed = 13 + Nf
+    o_g = 13 + 2 * Nf
+    o_gd = o_g + K
+    o_O = o_gd + K
+    o_a = 6 + N
+    w = y[10:13]
+    ed = y[o_ed:o_ed + N]
+    av = acc[0:3]
+    wd = acc[3:6]
+    power = 0.0
+    for j in range(K):
+        power += acc[o_a + 2 * K + j] * y[o_gd + j] + acc[o_a + 3 * K + j] * y[o_O + j]
     q = y[6:10]
     qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]
     for i in range(ydot.shape[0]):
@@ -371,9 +403,107 @@ def explicit_kernel(y, u, N, Nf, K, trans,
     ydot[o_O + K] = power
 
 
+@njit(cache=True)
+def explicit_kernel(y, u, N, Nf, K, trans,
+                    M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, mmat, kcdiag, k_d, c_d, kmat, cmat,
+                    XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
+    """Fill ydot (state rate) and acc = [a(3), omegadot(3), epsddot(N), gammaddot(K),
+    Omegadot(K), gimbal_torque(K), spin_torque(K)] at the state y, with the inputs
+    u = [gimbal values (K), spin values (K), f (3), g (3), Q (Nf)]. Equations of
+    MODEL.md sections 3-4 exactly as terms.py/explicit.py (see there)."""
+    JT, St, cc, Phi, Psi, Theta, bg, bs, s = _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d,
+                                                    c_d, kmat, cmat, gax, s0, t0, Yg, Ys, Yt, Iws)
+    _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, mdiag, minv_d, minv,
+                    XL, A0, gax, Yg, Iws, gmode, smode, acc)
+    _rate(y, u, N, Nf, K, trans, kcdiag, c_d, cmat, acc, ydot)
+
+
+@njit(cache=True)
+def coupled_kernel(y, u, N, Nf, K, trans,
+                   M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, mmat, kcdiag, k_d, c_d, kmat, cmat,
+                   XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
+    """As explicit_kernel, by the reference route of MODEL.md section 5 (as
+    coupled.solve_coupled): the mass matrix over the free unknowns (a, omegadot,
+    epsddot, torque-driven gammaddot and Omegadot) assembled and solved by a dense
+    LU at every call; prescribed wheel accelerations moved to the right."""
+    JT, St, cc, Phi, Psi, Theta, bg, bs, s = _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d,
+                                                    c_d, kmat, cmat, gax, s0, t0, Yg, Ys, Yt, Iws)
+    gval = u[0:K]
+    sval = u[K:2 * K]
+    na = 3 if trans else 0
+    ng = 0
+    ns = 0
+    for j in range(K):
+        if gmode[j] == TORQUE:
+            ng += 1
+        if smode[j] == TORQUE:
+            ns += 1
+    n = na + 3 + N + ng + ns
+    Mb = np.zeros((n, n))
+    r = np.zeros(n)
+    iw = na
+    ie = na + 3
+    if trans:
+        for a in range(3):
+            Mb[a, a] = M
+            r[a] = Phi[a]
+            for k in range(N):
+                Mb[a, ie + k] = L[k, a]
+                Mb[ie + k, a] = L[k, a]
+        # -c^ in the (a, omega) block, c^ in its transpose
+        Mb[0, iw + 1], Mb[0, iw + 2], Mb[1, iw + 2] = cc[2], -cc[1], cc[0]
+        Mb[1, iw + 0], Mb[2, iw + 0], Mb[2, iw + 1] = -cc[2], cc[1], -cc[0]
+        for a in range(3):
+            for b in range(3):
+                Mb[iw + b, a] = Mb[a, iw + b]   # the matrix is symmetric
+    for a in range(3):
+        r[iw + a] = Psi[a]
+        for b in range(3):
+            Mb[iw + a, iw + b] = JT[a, b]
+        for k in range(N):
+            Mb[iw + a, ie + k] = St[a, k]
+            Mb[ie + k, iw + a] = St[a, k]
+    for k in range(N):
+        r[ie + k] = Theta[k]
+        for i in range(N):
+            Mb[ie + k, ie + i] = mmat[k, i]
+    row = ie + N
+    for j in range(K):
+        if gmode[j] == TORQUE:
+            Mb[row, row] = Yg[j]
+            r[row] = gval[j] + bg[j]
+            for a in range(3):
+                Mb[iw + a, row] = Yg[j] * gax[j, a]
+                Mb[row, iw + a] = Yg[j] * gax[j, a]
+            row += 1
+        elif gmode[j] == ACCEL:
+            for a in range(3):
+                r[iw + a] -= Yg[j] * gax[j, a] * gval[j]
+    for j in range(K):
+        if smode[j] == TORQUE:
+            Mb[row, row] = Iws[j]
+            r[row] = sval[j] + bs[j]
+            for a in range(3):
+                Mb[iw + a, row] = Iws[j] * s[j, a]
+                Mb[row, iw + a] = Iws[j] * s[j, a]
+            row += 1
+        elif smode[j] == ACCEL:
+            for a in range(3):
+                r[iw + a] -= Iws[j] * s[j, a] * sval[j]
+    x = np.linalg.solve(Mb, r)
+    for a in range(3):
+        acc[a] = x[a] if trans else 0.0
+        acc[3 + a] = x[iw + a]
+    for k in range(N):
+        acc[6 + k] = x[ie + k]
+    _wheel_accelerations(N, K, x[iw:iw + 3], s, u, bg, bs, gax, Yg, Iws, gmode, smode, acc)
+    _rate(y, u, N, Nf, K, trans, kcdiag, c_d, cmat, acc, ydot)
+
+
 class NumbaKernel:
-    """Holds the packed arrays of a Dynamics (explicit formulation, full / rigid /
-    no-translation) and evaluates its rhs and accelerations with explicit_kernel."""
+    """Holds the packed arrays of a Dynamics (hypotheses full / rigid /
+    no-translation) and evaluates its rhs and accelerations with explicit_kernel
+    or coupled_kernel, after its formulation."""
 
     def __init__(self, dyn):
         C = dyn.C
@@ -391,13 +521,14 @@ class NumbaKernel:
         f64 = lambda a: np.array(a, dtype=float, order="C")  # noqa: E731  writable copies: one signature
         self.args = (N, dyn.layout.N, K, dyn.hyp.translation, C.M, f64(C.c0), f64(C.J), f64(C.L),
                      f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)), P3, H6, C.m_diagonal,
-                     minv_d, minv, kcdiag, f64(np.diag(C.k)), f64(np.diag(C.c)), f64(C.k), f64(C.c),
+                     minv_d, minv, f64(C.m), kcdiag, f64(np.diag(C.k)), f64(np.diag(C.c)), f64(C.k), f64(C.c),
                      XL, f64(A0), f64(C.g), f64(C.s0), f64(C.t0), f64(C.Yg), f64(C.Ys), f64(C.Yt),
                      f64(C.Iws), dyn.gmode.copy(), dyn.smode.copy())
         self.size = dyn.layout.size
         self.nacc = 6 + N + 4 * K
         self.N, self.K, self.Nf = N, K, dyn.layout.N
         self.nu = 2 * K + 6 + dyn.layout.N
+        self.kernel = explicit_kernel if dyn.formulation == "explicit" else coupled_kernel
 
     def _eval(self, t, y):
         # one packed, freshly allocated float input array: the kernel then always
@@ -408,7 +539,7 @@ class NumbaKernel:
                                 f"(K gimbal, K spin, f 3, g 3, Q N)")
         ydot = np.empty(self.size)
         acc = np.empty(self.nacc)
-        explicit_kernel(y, u, *self.args, ydot, acc)
+        self.kernel(y, u, *self.args, ydot, acc)
         return ydot, acc
 
     def rhs(self, t, y):

@@ -59,7 +59,10 @@ class WheelDrive:
         if self.inputs is None:
             return self._zero
         gv, sv = self.inputs(t, y)
-        return np.asarray(gv, dtype=float), np.asarray(sv, dtype=float)
+        gv, sv = np.asarray(gv, dtype=float), np.asarray(sv, dtype=float)
+        if gv.shape != self._zero[0].shape or sv.shape != gv.shape:
+            raise ScenarioError(f"drive inputs: shapes {gv.shape} and {sv.shape}, expected ({self.count},) each")
+        return gv, sv
 
 
 class Loads:
@@ -80,5 +83,8 @@ class Loads:
         if self.func is None:
             return None
         f, g, Q = self.func(t, y)
+        f, g = np.asarray(f, dtype=float), np.asarray(g, dtype=float)
         Q = np.zeros(N) if Q is None else np.asarray(Q, dtype=float)
-        return np.asarray(f, dtype=float), np.asarray(g, dtype=float), Q
+        if f.shape != (3,) or g.shape != (3,) or Q.shape != (N,):
+            raise ScenarioError(f"loads: shapes f {f.shape}, g {g.shape}, Q {Q.shape}, expected (3,), (3,), ({N},)")
+        return f, g, Q
