@@ -9,9 +9,10 @@ the products of the interpolated fields whenever the quadrature integrates
 N_a N_b exactly (affine elements with the default rules, fe2flex/fem/elements.py).
 
 Cost and memory: one pass over the element chunks computes Y = Ms Z into an
-(n, 4 + 3N) array (about the size of the mode data); a second pass over node
-chunks adds Z_I^T Y_I (one GEMM in pieces). Nothing of size (quadrature points x
-(4 + 3N)) is ever built.
+(n, 4 + 3N) array (about the size of the mode data), reading the mode shapes in
+place; a second pass over node chunks adds Z_I^T Y_I (one GEMM in pieces).
+Nothing of size (quadrature points x (4 + 3N)) is built, nor a node-major copy
+of the modes: the peak beyond the mode data is Y plus one chunk.
 
 Lumped masses with rotary inertia (vertex cells with ``inertia``, I in FE axes,
 kg m^2) and mode rotations ``fe.rotations`` theta_i (rad per unit eps): their
@@ -29,9 +30,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ReadError
-from .fem.elements import ELEMENTS
 from .fem.geometry import element_mass_matrices
-from .fem.mass import apply_mass
+from .fem.mass import apply_mass_modes
 from .fem.mesh import FEModes
 from .model import FlexModel, skew
 
@@ -91,15 +91,12 @@ def _check_frame(origin, axes) -> tuple[np.ndarray, np.ndarray]:
     return o, A
 
 
-def _nodal_z(fe: FEModes, idx, o: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """Z rows for nodes ``idx``: [1, A (x - o), phi in FE components, mode-major]."""
-    pts = fe.points[idx]
-    k, N = pts.shape[0], fe.n_modes
-    Z = np.empty((k, 4 + 3 * N))
-    Z[:, 0] = 1.0
-    Z[:, 1:4] = (pts - o) @ A.T
-    Z[:, 4:].reshape(k, N, 3)[...] = fe.shapes[:, idx, :].transpose(1, 0, 2)
-    return Z
+def _position_columns(fe: FEModes, o: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """Zr (n, 4) = [1, A (x - o)]: the constant and the body-axes position columns of Z."""
+    Zr = np.empty((fe.points.shape[0], 4))
+    Zr[:, 0] = 1.0
+    Zr[:, 1:] = (fe.points - o) @ A.T
+    return Zr
 
 
 def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
@@ -111,33 +108,32 @@ def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
     o, A = _check_frame(origin, axes)
     n, N = fe.points.shape[0], fe.n_modes
     m = 4 + 3 * N
-    Y = np.zeros((n, m))
+    Zr = _position_columns(fe, o, A)
+    shapes = np.ascontiguousarray(fe.shapes)          # read in place, FE components
+    Y = np.zeros((n, m))                              # Ms Z, the one array of the data's size
     touched = np.zeros(n, dtype=bool)
     for block in fe.blocks:
         conn = block.connectivity
         if conn.size and (conn.min() < 0 or conn.max() >= n):
             raise ReadError(f"{fe.source}: {block.kind} connectivity refers to node index "
                             f"{int(conn.max() if conn.max() >= n else conn.min())}, mesh has {n} points")
-        nn = conn.shape[1]
-        step = max(1, chunk_nodes // nn)
+        step = max(1, chunk_nodes // conn.shape[1])
         for s in range(0, conn.shape[0], step):
             c = conn[s:s + step]
-            U, inv = np.unique(c, return_inverse=True)
             Me = element_mass_matrices(block.kind, fe.points[c], block.density[s:s + step],
                                        block.ids[s:s + step])
-            Zc = _nodal_z(fe, U, o, A)
-            Yc = np.zeros_like(Zc)
-            apply_mass(inv.reshape(c.shape), Me, Zc, Yc)
-            Y[U] += Yc
-            touched[U] = True
+            apply_mass_modes(c, Me, Zr, shapes, Y)
+            touched[c.reshape(-1)] = True
     Q = np.zeros((m, m))
+    Zc = np.empty((min(n, chunk_nodes), m))
     for s in range(0, n, chunk_nodes):
-        sl = slice(s, min(n, s + chunk_nodes))
-        t = touched[sl]
-        if not t.any():
+        e = min(n, s + chunk_nodes)
+        if not touched[s:e].any():
             continue
-        idx = np.arange(sl.start, sl.stop)[t] if not t.all() else sl
-        Q += _nodal_z(fe, idx, o, A).T @ Y[idx]
+        k = e - s
+        Zc[:k, :4] = Zr[s:e]
+        Zc[:k, 4:].reshape(k, N, 3)[...] = shapes[:, s:e, :].transpose(1, 0, 2)
+        Q += Zc[:k].T @ Y[s:e]
     # phi columns were in FE components: rotate them into body axes (phi_b = A phi)
     Qb = Q.copy()
     Qb[:4, 4:] = np.einsum("rkd,bd->rkb", Q[:4, 4:].reshape(4, N, 3), A).reshape(4, 3 * N)

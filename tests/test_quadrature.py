@@ -16,7 +16,7 @@ import sympy
 from fe2flex.errors import ReadError
 from fe2flex.fem import quadrature as qr
 from fe2flex.fem.elements import ELEMENTS
-from fe2flex.fem.mass import apply_mass, apply_mass_scipy
+from fe2flex.fem.mass import apply_mass, apply_mass_modes, apply_mass_scipy
 from fe2flex.fem.mesh import CELL_KINDS, CellBlock, FEModes
 from fe2flex.fem.structured import structured_mesh
 from fe2flex.invariants import gram_matrix, integrate
@@ -325,6 +325,18 @@ def test_numba_mass_kernel_equals_assembled_sparse_product():
     Y1, Y2 = np.zeros_like(Z), np.zeros_like(Z)
     apply_mass(conn, Me, Z, Y1)
     apply_mass_scipy(conn, Me, Z, Y2)
+    assert np.allclose(Y1, Y2, rtol=1e-13, atol=1e-13)
+
+
+def test_mode_layout_mass_kernel_equals_assembled_sparse_product():
+    rng = np.random.default_rng(2)
+    conn = rng.integers(0, 60, (40, 10))
+    Me = rng.random((40, 10, 10))
+    Zr, shapes = rng.random((60, 4)), rng.random((5, 60, 3))
+    Y1 = np.zeros((60, 19))
+    apply_mass_modes(conn, Me, Zr, shapes, Y1)
+    Y2 = np.zeros((60, 19))
+    apply_mass_scipy(conn, Me, np.concatenate([Zr, shapes.transpose(1, 0, 2).reshape(60, 15)], axis=1), Y2)
     assert np.allclose(Y1, Y2, rtol=1e-13, atol=1e-13)
 
 

@@ -13,6 +13,8 @@ cubed) degenerate; a shell or beam with a vanishing tangent measure is degenerat
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..errors import ReadError
@@ -29,11 +31,16 @@ def _det3(J: np.ndarray) -> np.ndarray:
             + J[..., 0, 2] * (J[..., 1, 0] * J[..., 2, 1] - J[..., 1, 1] * J[..., 2, 0]))
 
 
-def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray) -> np.ndarray:
+def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray, dN=None) -> np.ndarray:
     """Signed det J (solids) or tangent measure (shells, beams) at ``points`` (q, dim)
-    for elements with node coordinates X (ne, nn, 3) m: (ne, q), m^dim per reference unit."""
-    _, dN = element.shape(points)                     # (q, nn, dim)
-    J = np.einsum("ean,qad->eqnd", X, dN, optimize=True)   # (ne, q, 3, dim) dx_n/dxi_d
+    for elements with node coordinates X (ne, nn, 3) m: (ne, q), m^dim per reference unit.
+    ``dN`` (q, nn, dim): the shape derivatives at ``points`` if already evaluated."""
+    if dN is None:
+        _, dN = element.shape(points)                 # (q, nn, dim)
+    q, nn, d = dN.shape
+    # (ne, 3, nn) @ (nn, q d): one GEMM, J[e, q, i, d] = dx_i / dxi_d
+    J = (X.transpose(0, 2, 1) @ dN.transpose(1, 0, 2).reshape(nn, q * d)).reshape(-1, 3, q, d)
+    J = J.transpose(0, 2, 1, 3)
     if element.dim == 3:
         return _det3(J)
     if element.dim == 2:
@@ -42,7 +49,15 @@ def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray) -> np.
 
 
 def _check(kind: str, dim: int, det: np.ndarray, X: np.ndarray, ids: np.ndarray) -> None:
-    h = np.ptp(X, axis=1).max(axis=1)                 # (ne,) element size, m
+    low = det.min(axis=1)
+    # an element's size h is at most the chunk's: only those below the chunk-wide
+    # bound can fail, and only they need their own h
+    H = float(np.ptp(X.reshape(-1, 3), axis=0).max()) if X.size else 0.0
+    cand = np.flatnonzero(low <= DEGENERATE_TOL * H ** dim)
+    if cand.size == 0:
+        return
+    det, X, ids = det[cand], X[cand], ids[cand]
+    h = np.ptp(X, axis=1).max(axis=1)                 # (nc,) element size, m
     tol = DEGENERATE_TOL * h ** dim
     bad = (det <= tol[:, None]).any(axis=1)
     if not bad.any():
@@ -52,6 +67,19 @@ def _check(kind: str, dim: int, det: np.ndarray, X: np.ndarray, ids: np.ndarray)
     what = {3: "det J", 2: "|t1 x t2|", 1: "|t|"}[dim]
     state = "inverted" if dim == 3 and d < -tol[e] else "degenerate"
     raise ReadError(f"element {int(ids[e])} ({kind}): {state} ({what} = {d:.3g} at a quadrature point)")
+
+
+@lru_cache(maxsize=None)
+def _tables(kind: str):
+    """Default rule of ``kind`` with N, dN there and the products N_a N_b (q, nn*nn)."""
+    element = ELEMENTS[kind]
+    pts, w = element.rule()
+    N, dN = element.shape(pts)
+    nn = element.n_nodes
+    NN = (N[:, :, None] * N[:, None, :]).reshape(len(w), nn * nn)
+    for a in (pts, w, N, dN, NN):
+        a.setflags(write=False)
+    return pts, w, N, dN, NN
 
 
 def weighted_measure(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray,
@@ -66,14 +94,17 @@ def weighted_measure(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndar
     if bad.any():
         e = int(np.flatnonzero(bad)[0])
         raise ReadError(f"element {int(ids[e])} ({kind}): density {density[e]:.6g} is negative or not finite")
-    pts, w = element.rule() if rule is None else rule
+    if rule is None:
+        pts, w, _, dN, _ = _tables(kind)
+    else:
+        (pts, w), dN = rule, None
     if element.dim == 0:
         return density[:, None] * w[None, :]
     finite = np.isfinite(X).all(axis=(1, 2))
     if not finite.all():
         e = int(np.flatnonzero(~finite)[0])
         raise ReadError(f"element {int(ids[e])} ({kind}): a node coordinate is not finite")
-    det = jacobian_measure(element, X, pts)
+    det = jacobian_measure(element, X, pts, dN)
     _check(kind, element.dim, det, X, ids)
     return density[:, None] * det * w[None, :]
 
@@ -81,10 +112,12 @@ def weighted_measure(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndar
 def element_mass_matrices(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray,
                           rule: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """Consistent scalar element mass matrices Me_ab = sum_q dx_q N_a N_b (ne, nn, nn) kg."""
-    element = ELEMENTS[kind]
-    pts, w = element.rule() if rule is None else rule
-    dx = weighted_measure(kind, X, density, ids, (pts, w))
-    N, _ = element.shape(pts)
-    nn = element.n_nodes
-    NN = (N[:, :, None] * N[:, None, :]).reshape(len(w), nn * nn)
+    nn = ELEMENTS[kind].n_nodes
+    if rule is None:
+        dx = weighted_measure(kind, X, density, ids)
+        NN = _tables(kind)[4]
+    else:
+        dx = weighted_measure(kind, X, density, ids, rule)
+        N, _ = ELEMENTS[kind].shape(rule[0])
+        NN = (N[:, :, None] * N[:, None, :]).reshape(len(rule[1]), nn * nn)
     return (dx @ NN).reshape(-1, nn, nn)
