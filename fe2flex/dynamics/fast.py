@@ -419,6 +419,25 @@ def explicit_kernel(y, u, N, Nf, K, trans,
 
 
 @njit(cache=True)
+def _wheel_dof(Mb, r, row, iw, axis, inertia, mode, value, bias):
+    """One wheel axis in the coupled system: a torque-driven axis gets its row and
+    column (inertia * axis against omega, inertia on the diagonal, value + bias on
+    the right); a prescribed one moves inertia * axis * value to omega's right-hand
+    side. Returns the next free row."""
+    if mode == TORQUE:
+        Mb[row, row] = inertia
+        r[row] = value + bias
+        for a in range(3):
+            Mb[iw + a, row] = inertia * axis[a]
+            Mb[row, iw + a] = inertia * axis[a]
+        return row + 1
+    if mode == ACCEL:
+        for a in range(3):
+            r[iw + a] -= inertia * axis[a] * value
+    return row
+
+
+@njit(cache=True)
 def coupled_kernel(y, u, N, Nf, K, trans,
                    M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, mmat, kcdiag, k_d, c_d, kmat, cmat,
                    XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
@@ -469,27 +488,9 @@ def coupled_kernel(y, u, N, Nf, K, trans,
             Mb[ie + k, ie + i] = mmat[k, i]
     row = ie + N
     for j in range(K):
-        if gmode[j] == TORQUE:
-            Mb[row, row] = Yg[j]
-            r[row] = gval[j] + bg[j]
-            for a in range(3):
-                Mb[iw + a, row] = Yg[j] * gax[j, a]
-                Mb[row, iw + a] = Yg[j] * gax[j, a]
-            row += 1
-        elif gmode[j] == ACCEL:
-            for a in range(3):
-                r[iw + a] -= Yg[j] * gax[j, a] * gval[j]
+        row = _wheel_dof(Mb, r, row, iw, gax[j], Yg[j], gmode[j], gval[j], bg[j])
     for j in range(K):
-        if smode[j] == TORQUE:
-            Mb[row, row] = Iws[j]
-            r[row] = sval[j] + bs[j]
-            for a in range(3):
-                Mb[iw + a, row] = Iws[j] * s[j, a]
-                Mb[row, iw + a] = Iws[j] * s[j, a]
-            row += 1
-        elif smode[j] == ACCEL:
-            for a in range(3):
-                r[iw + a] -= Iws[j] * s[j, a] * sval[j]
+        row = _wheel_dof(Mb, r, row, iw, s[j], Iws[j], smode[j], sval[j], bs[j])
     x = np.linalg.solve(Mb, r)
     for a in range(3):
         acc[a] = x[a] if trans else 0.0
