@@ -49,6 +49,25 @@ def _inv3(A, out):
 
 
 @njit(cache=True)
+def _mv3(A, x):
+    """A x for 3x3 A (a BLAS call costs more than the arithmetic at this size)."""
+    out = np.empty(3)
+    for a in range(3):
+        out[a] = A[a, 0] * x[0] + A[a, 1] * x[1] + A[a, 2] * x[2]
+    return out
+
+
+@njit(cache=True)
+def _mm3(A, B):
+    """A B for 3x3 A, B."""
+    out = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = A[a, 0] * B[0, b] + A[a, 1] * B[1, b] + A[a, 2] * B[2, b]
+    return out
+
+
+@njit(cache=True)
 def _unpack_symmetric(v):
     """(6,) components (00, 11, 22, 01, 02, 12) -> symmetric (3,3)."""
     X = np.empty((3, 3))
@@ -270,7 +289,7 @@ def _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, m
     _inv3(D, Di)
     av = np.zeros(3)
     wd = np.empty(3)
-    Dir2 = Di @ r2
+    Dir2 = _mv3(Di, r2)
     if trans:
         # B = -c^ - L m^-1 S~^T, C = B^T, r1 = Phi - L m^-1 Theta; Schur complement in a
         B = np.empty((3, 3))
@@ -290,12 +309,12 @@ def _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, m
         B[1, 2] += cc[0]
         B[2, 0] += cc[1]
         B[2, 1] -= cc[0]
-        DiC = Di @ B.T
-        Sm = A0 - B @ DiC
+        DiC = _mm3(Di, B.T)
+        Sm = A0 - _mm3(B, DiC)
         Si = np.empty((3, 3))
         _inv3(Sm, Si)
-        av = Si @ (r1 - B @ Dir2)
-        wd = Dir2 - DiC @ av
+        av = _mv3(Si, r1 - _mv3(B, Dir2))
+        wd = Dir2 - _mv3(DiC, av)
     else:
         wd = Dir2
     for a in range(3):
@@ -404,13 +423,38 @@ def _rate(y, u, N, Nf, K, trans, kcdiag, c_d, cmat, acc, ydot):
 
 
 @njit(cache=True)
-def explicit_kernel(y, u, N, Nf, K, trans,
-                    M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, mmat, kcdiag, k_d, c_d, kmat, cmat,
-                    XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
+def _constants(ints, small):
+    """Unpack ints = [N, Nf, K, translation, m diagonal, k and c diagonal, gimbal
+    modes (K), spin modes (K)] and small = [M, c0 (3), J (9), A0 (9), g (3K), s0 (3K),
+    t0 (3K), Yg, Ys, Yt, Iws (K each)] (NumbaKernel packs them)."""
+    N, Nf, K = ints[0], ints[1], ints[2]
+    trans, mdiag, kcdiag = ints[3] != 0, ints[4] != 0, ints[5] != 0
+    gmode = ints[6:6 + K]
+    smode = ints[6 + K:6 + 2 * K]
+    M = small[0]
+    c0 = small[1:4]
+    J = small[4:13].reshape((3, 3))
+    A0 = small[13:22].reshape((3, 3))
+    o = 22
+    gax = small[o:o + 3 * K].reshape((K, 3))
+    s0 = small[o + 3 * K:o + 6 * K].reshape((K, 3))
+    t0 = small[o + 6 * K:o + 9 * K].reshape((K, 3))
+    o += 9 * K
+    Yg, Ys, Yt, Iws = small[o:o + K], small[o + K:o + 2 * K], small[o + 2 * K:o + 3 * K], small[o + 3 * K:o + 4 * K]
+    return N, Nf, K, trans, mdiag, kcdiag, gmode, smode, M, c0, J, A0, gax, s0, t0, Yg, Ys, Yt, Iws
+
+
+@njit(cache=True)
+def explicit_kernel(y, u, ints, small, vecs, L, S, G6, P3, H6, minv, mmat, kmat, cmat, XL, ydot, acc):
     """Fill ydot (state rate) and acc = [a(3), omegadot(3), epsddot(N), gammaddot(K),
     Omegadot(K), gimbal_torque(K), spin_torque(K)] at the state y, with the inputs
     u = [gimbal values (K), spin values (K), f (3), g (3), Q (Nf)]. Equations of
-    MODEL.md sections 3-4 exactly as terms.py/explicit.py (see there)."""
+    MODEL.md sections 3-4 exactly as terms.py/explicit.py (see there). The
+    model's arrays are as NumbaKernel packs them (fewer arguments: each costs
+    dispatch time)."""
+    N, Nf, K, trans, mdiag, kcdiag, gmode, smode, M, c0, J, A0, gax, s0, t0, Yg, Ys, Yt, Iws = \
+        _constants(ints, small)
+    minv_d, k_d, c_d = vecs[0], vecs[1], vecs[2]
     JT, St, cc, Phi, Psi, Theta, bg, bs, s = _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d,
                                                     c_d, kmat, cmat, gax, s0, t0, Yg, Ys, Yt, Iws)
     _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, mdiag, minv_d, minv,
@@ -438,13 +482,14 @@ def _wheel_dof(Mb, r, row, iw, axis, inertia, mode, value, bias):
 
 
 @njit(cache=True)
-def coupled_kernel(y, u, N, Nf, K, trans,
-                   M, c0, J, L, S, G6, P3, H6, mdiag, minv_d, minv, mmat, kcdiag, k_d, c_d, kmat, cmat,
-                   XL, A0, gax, s0, t0, Yg, Ys, Yt, Iws, gmode, smode, ydot, acc):
+def coupled_kernel(y, u, ints, small, vecs, L, S, G6, P3, H6, minv, mmat, kmat, cmat, XL, ydot, acc):
     """As explicit_kernel, by the reference route of MODEL.md section 5 (as
     coupled.solve_coupled): the mass matrix over the free unknowns (a, omegadot,
     epsddot, torque-driven gammaddot and Omegadot) assembled and solved by a dense
     LU at every call; prescribed wheel accelerations moved to the right."""
+    N, Nf, K, trans, mdiag, kcdiag, gmode, smode, M, c0, J, A0, gax, s0, t0, Yg, Ys, Yt, Iws = \
+        _constants(ints, small)
+    minv_d, k_d, c_d = vecs[0], vecs[1], vecs[2]
     JT, St, cc, Phi, Psi, Theta, bg, bs, s = _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d,
                                                     c_d, kmat, cmat, gax, s0, t0, Yg, Ys, Yt, Iws)
     gval = u[0:K]
@@ -510,31 +555,35 @@ class NumbaKernel:
         C = dyn.C
         N, K = C.N, C.K
         self.dyn = dyn
-        H6 = np.array(pack_symmetric(C.Hsym), order="C")
-        P3 = np.array(C.P.transpose(2, 0, 1), order="C")
-        if C.m_diagonal:
-            minv_d, minv = C.minv_diag.copy(), np.zeros((0, 0))
-        else:
-            minv_d, minv = np.zeros(0), np.ascontiguousarray(cho_solve(C.chol, np.eye(N)))
+        minv = np.zeros((0, 0)) if C.m_diagonal else cho_solve(C.chol, np.eye(N))
         kcdiag = bool(np.all(C.k == np.diag(np.diag(C.k))) and np.all(C.c == np.diag(np.diag(C.c))))
-        XL = np.ascontiguousarray(C.minv(C.L)) if N else np.zeros((0, 3))
+        XL = C.minv(C.L) if N else np.zeros((0, 3))
         A0 = C.M * np.eye(3) - C.L.T @ XL
         f64 = lambda a: np.array(a, dtype=float, order="C")  # noqa: E731  writable copies: one signature
-        self.args = (N, dyn.layout.N, K, dyn.hyp.translation, C.M, f64(C.c0), f64(C.J), f64(C.L),
-                     f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)), P3, H6, C.m_diagonal,
-                     minv_d, minv, f64(C.m), kcdiag, f64(np.diag(C.k)), f64(np.diag(C.c)), f64(C.k), f64(C.c),
-                     XL, f64(A0), f64(C.g), f64(C.s0), f64(C.t0), f64(C.Yg), f64(C.Ys), f64(C.Yt),
-                     f64(C.Iws), dyn.gmode.copy(), dyn.smode.copy())
+        ints = np.array([N, dyn.layout.N, K, dyn.hyp.translation, C.m_diagonal, kcdiag,
+                         *dyn.gmode, *dyn.smode], dtype=np.int64)
+        small = np.concatenate(([C.M], C.c0, C.J.ravel(), A0.ravel(), C.g.ravel(), C.s0.ravel(),
+                                C.t0.ravel(), C.Yg, C.Ys, C.Yt, C.Iws))
+        vecs = f64([C.minv_diag if C.m_diagonal else np.zeros(N), np.diag(C.k), np.diag(C.c)]).reshape(3, N)
+        self.args = (ints, f64(small), vecs, f64(C.L), f64(C.S), f64(pack_symmetric(C.G).reshape(6, N)),
+                     f64(C.P.transpose(2, 0, 1)), f64(pack_symmetric(C.Hsym)), f64(minv), f64(C.m),
+                     f64(C.k), f64(C.c), f64(XL))
         self.size = dyn.layout.size
         self.nacc = 6 + N + 4 * K
         self.N, self.K, self.Nf = N, K, dyn.layout.N
         self.nu = 2 * K + 6 + dyn.layout.N
         self.kernel = explicit_kernel if dyn.formulation == "explicit" else coupled_kernel
+        free = dyn.drive.inputs is None and dyn.loads.func is None
+        self.u_free = np.zeros(self.nu) if free else None
 
     def _eval(self, t, y):
         # one packed, freshly allocated float input array: the kernel then always
-        # sees the same types (no recompilation) and a length checked once here
-        u = np.concatenate(self.dyn._inputs(t, y), dtype=float)
+        # sees the same types (no recompilation) and a length checked once here;
+        # with no inputs at all, one array of zeros made once (the kernel only reads it)
+        if self.u_free is not None:
+            u = self.u_free
+        else:
+            u = np.concatenate(self.dyn._inputs(t, y), dtype=float)
         if u.shape[0] != self.nu:
             raise ScenarioError(f"inputs: {u.shape[0]} values from the drive and loads, expected {self.nu} "
                                 f"(K gimbal, K spin, f 3, g 3, Q N)")
