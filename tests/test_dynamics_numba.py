@@ -38,3 +38,23 @@ def test_auto_backend_picks_numba_for_the_full_model_and_numpy_for_the_linear_on
     assert Dynamics(model).backend == "numba"
     assert Dynamics(model, formulation="coupled").backend == "numba"
     assert Dynamics(model, hypotheses="singh").backend == "numpy"
+
+
+def test_compiled_rhs_is_callable_from_a_numba_loop_and_equals_rhs():
+    from numba import njit
+    rng = np.random.default_rng(3)
+    model = random_model(rng, 4, 2)
+    dyn = Dynamics(model, backend="numba")
+    kernel, args, nacc = dyn.compiled_rhs()
+
+    @njit
+    def twice(y, u, args, out):
+        acc = np.empty(nacc)
+        kernel(y, u, *args, out, acc)
+        kernel(y, u, *args, out, acc)
+
+    y = random_state(rng, dyn.layout)
+    out = np.empty(dyn.layout.size)
+    twice(y, np.zeros(2 * 2 + 6 + 4), args, out)
+    assert np.allclose(out, Dynamics(model, backend="numpy").rhs(0.0, y), rtol=1e-12, atol=1e-12)
+    assert Dynamics(model, backend="numpy").compiled_rhs() is None

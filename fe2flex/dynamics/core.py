@@ -85,6 +85,18 @@ class Dynamics:
             self._kernel = NumbaKernel(self)
             self.backend = "numba"
 
+    def compiled_rhs(self):
+        """(kernel, args, n_acc) of the numba path, or None on the numpy backend.
+
+        ``kernel(y, u, *args, ydot, acc)`` is a numba function (callable from
+        another @njit function, e.g. a compiled integrator loop) that fills ydot
+        (layout.size) and acc (n_acc = 6 + N + 4K: a, omegadot, epsddot, gammaddot,
+        Omegadot, gimbal_torque, spin_torque) for the inputs
+        u = [gimbal values (K), spin values (K), f (3), g (3), Q (N)] (float64)."""
+        if self._kernel is None:
+            return None
+        return self._kernel.kernel, self._kernel.args, self._kernel.nacc
+
     @property
     def conserves(self) -> tuple[str, ...]:
         """Which of "energy", "linear_momentum", "angular_momentum" the hypothesis
