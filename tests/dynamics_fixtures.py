@@ -180,8 +180,9 @@ class Lagrangian:
                 M[a, b] = M[b, a] = self.T(q, E[a] + E[b]) - d[a] - d[b]
         return M
 
-    def accelerations(self, q, qd, f, g, Q, G, S):
-        """qddot from M qddot = Qgen + dT/dq - (dp/dq) qd, all at theta = 0."""
+    def accelerations(self, q, qd, f, g, Q, G, S, fixed_origin=False):
+        """qddot from M qddot = Qgen + dT/dq - (dp/dq) qd, all at theta = 0; with
+        fixed_origin, O is held (Rddot = 0, its three rows carry the constraint force)."""
         h = 1e-30
         n = self.n
         E = np.eye(n)
@@ -192,7 +193,11 @@ class Lagrangian:
         _, _, epsd, _, _ = self.split(qd)
         cl = self.cl
         Qgen = np.concatenate((self.A0 @ f, g, Q - cl["c"] @ epsd - cl["k"] @ eps, G, S))
-        qdd = np.linalg.solve(M, Qgen + dTdq - dp_qd)
+        rhs = Qgen + dTdq - dp_qd
+        if fixed_origin:
+            qdd = np.concatenate((np.zeros(3), np.linalg.solve(M[3:, 3:], rhs[3:])))
+        else:
+            qdd = np.linalg.solve(M, rhs)
         Rdd, thdd, epsdd, gdd, Odd = self.split(qdd)
         return dict(a=self.A0.T @ Rdd, omegadot=thdd, epsddot=epsdd, gammaddot=gdd, Omegadot=Odd)
 

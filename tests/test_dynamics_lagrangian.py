@@ -89,3 +89,19 @@ def test_energy_and_momenta_equal_the_particle_sums(seed):
     Pr, Hr = lag.momentum(q, qd)
     assert _rel(P, Pr) < 1e-13
     assert _rel(H, Hr) < 1e-13
+
+
+@pytest.mark.parametrize("formulation", ["explicit", "coupled"])
+def test_no_translation_matches_the_lagrangian_of_the_cloud_pinned_at_o(formulation):
+    rng, model, cloud, (f, g, Q), (Gv, Sv) = _setup(6)
+    K = model.n_wheels
+    drive = WheelDrive(["torque"] * K, ["torque"] * K, lambda t, y: (Gv, Sv))
+    dyn = Dynamics(model, drive, Loads.constant(f, g, Q), hypotheses="no-translation",
+                   formulation=formulation, backend="numpy")
+    y = random_state(rng, dyn.layout)
+    y[dyn.layout.velocity] = 0.0           # O held: v = 0
+    acc = dyn.accelerations(0.0, y)
+    q, qd, A0 = lagrangian_coordinates(dyn.layout, y)
+    ref = Lagrangian(cloud, A0).accelerations(q, qd, f, g, Q, Gv, Sv, fixed_origin=True)
+    for key in ("omegadot", "epsddot", "gammaddot", "Omegadot"):
+        assert _rel(acc[key], ref[key]) < TOL, key
