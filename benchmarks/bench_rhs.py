@@ -46,12 +46,20 @@ def synthetic_model(N: int, seed: int = 0) -> FlexModel:
     return model.with_wheels(pyramid())
 
 
-def time_rhs(dyn: Dynamics, y: np.ndarray) -> float:
-    """Best per-call time of dyn.rhs over several repeats, us."""
-    dyn.rhs(0.0, y)
-    one = timeit.timeit(lambda: dyn.rhs(0.0, y), number=3) / 3
-    number = max(3, int(0.05 / max(one, 1e-7)))
-    return min(timeit.repeat(lambda: dyn.rhs(0.0, y), number=number, repeat=7)) / number * 1e6
+def time_rhs(dyns: dict, y: np.ndarray, rounds: int = 25) -> dict:
+    """Best per-call time (us) of each dyn.rhs: the configurations are timed in
+    turn, round after round, so a burst of load on the machine hits them alike."""
+    number = {}
+    for name, dyn in dyns.items():
+        dyn.rhs(0.0, y)
+        one = timeit.timeit(lambda: dyn.rhs(0.0, y), number=3) / 3
+        number[name] = max(3, int(0.01 / max(one, 1e-7)))
+    best = {name: np.inf for name in dyns}
+    for _ in range(rounds):
+        for name, dyn in dyns.items():
+            t = timeit.timeit(lambda: dyn.rhs(0.0, y), number=number[name]) / number[name]
+            best[name] = min(best[name], t * 1e6)
+    return best
 
 
 def main(n_values=N_VALUES) -> list[dict]:
@@ -71,7 +79,7 @@ def main(n_values=N_VALUES) -> list[dict]:
                      eps_dot=rng.normal(size=N) * 1e-2, gimbal_angle=rng.uniform(-1, 1, K),
                      gimbal_rate=rng.normal(size=K) * 0.1, wheel_speed=np.full(K, 300.0),
                      velocity=rng.normal(size=3) * 0.01)
-        row = {"N": N, **{name: time_rhs(d, y) for name, d in dyns.items()}}
+        row = {"N": N, **time_rhs(dyns, y)}
         rows.append(row)
         print_row(row, header=len(rows) == 1)
     return rows
