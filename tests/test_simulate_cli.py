@@ -1,0 +1,123 @@
+"""`fe2flex simulate`: outputs, the --check exit code, the studies, and one-line
+errors for scenarios that are malformed or do not fit the model."""
+import json
+from dataclasses import replace
+
+import h5py
+import numpy as np
+import pytest
+
+from fe2flex.cli.main import EXIT_INVALID, cli
+from fe2flex.cli.simulate import command as simulate_command
+
+from cli_helpers import assert_one_line_error, run
+from model_factory import point_cloud_model
+
+if "simulate" not in cli.commands:   # until the lead registers it in cli/main.py
+    cli.add_command(simulate_command)
+
+
+@pytest.fixture(scope="module")
+def model_file(tmp_path_factory):
+    m = point_cloud_model(np.random.default_rng(7), n_points=10, N=3, K=2, zeta=0.01)
+    m = replace(m, wheels=replace(m.wheels, kind=("vscmg", "vscmg")))
+    path = tmp_path_factory.mktemp("sim") / "m.h5"
+    m.save(path)
+    return path
+
+
+SCENARIO = """
+[simulation]
+duration = 2.0
+output_step = 0.1
+rtol = 1e-10
+atol = 1e-12
+[initial]
+omega = [0.05, 0.02, -0.03]
+eps = [0.01, 0.0, 0.0]
+wheel_speed = [30.0, -20.0]
+[[input]]
+wheel = 0
+axis = "gimbal"
+kind = "torque"
+profile = "sine"
+amplitude = 0.01
+frequency = 0.5
+"""
+
+
+def write(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_simulate_writes_states_rrd_and_report_and_passes_its_checks(model_file, tmp_path):
+    sc = write(tmp_path, SCENARIO)
+    out = tmp_path / "states.h5", tmp_path / "run.rrd", tmp_path / "report.json"
+    r = run("simulate", model_file, "--scenario", sc, "--states", out[0], "--rrd", out[1],
+            "--report", out[2], "--check")
+    assert r.exit_code == 0, r.output + r.stderr
+    assert "PASS" in r.stdout and "E - E0 - W" in r.stdout and "RHS evaluations" in r.stdout
+    for p in out:
+        assert p.exists() and p.stat().st_size > 0
+    rep = json.loads(out[2].read_text())
+    assert rep["passed"] is True and rep["run"]["n_rhs"] > 0
+    assert {c["name"] for c in rep["checks"]} == {"angular_momentum", "linear_momentum", "energy"}
+    with h5py.File(out[0]) as f:
+        assert f["time"].shape == (21,) and f["state/omega"].shape == (21, 3)
+
+
+def test_check_exits_2_when_a_threshold_fails(model_file, tmp_path):
+    sc = write(tmp_path, SCENARIO.replace("atol = 1e-12", "atol = 1e-12\ncheck_energy = 1e-300"))
+    r = run("simulate", model_file, "--scenario", sc, "--check")
+    assert r.exit_code == EXIT_INVALID == 2
+    assert "FAIL" in r.stdout
+    # without --check the same run reports the failure and exits 0
+    assert run("simulate", model_file, "--scenario", sc).exit_code == 0
+
+
+def test_truncation_and_compare_tables_are_reported(model_file, tmp_path):
+    sc = write(tmp_path, SCENARIO)
+    rp = tmp_path / "r.json"
+    r = run("simulate", model_file, "--scenario", sc, "--truncation", "0,1,2,8,all",
+            "--compare", "full,rigid,no-translation", "--report", rp, "--quiet")
+    assert r.exit_code == 0, r.stderr
+    assert r.stdout == ""
+    rep = json.loads(rp.read_text())
+    assert [row["n"] for row in rep["truncation"]] == [0, 1, 2, 3]
+    full = rep["truncation"][-1]
+    assert full["omega_error"] == 0.0 and full["attitude_error"] == 0.0
+    assert rep["truncation"][0]["omega_error"] > 0          # dropping every mode changes the response
+    assert any("8 modes skipped" in n for n in rep["notes"])
+    assert [row["hypotheses"] for row in rep["compare"]] == ["full", "rigid", "no-translation"]
+    assert rep["compare"][0]["omega_error"] == 0.0 and rep["compare"][1]["omega_error"] > 0
+
+
+def test_without_scenario_runs_the_default_free_drift(model_file):
+    r = run("simulate", model_file, "--check")
+    assert r.exit_code == 0, r.stderr
+    assert "free drift" in r.stderr
+
+
+@pytest.mark.parametrize("text, fragments", [
+    (SCENARIO.replace("wheel = 0", "wheel = 5"), ["[[input]] #1 .wheel: 5 out of range 0..1"]),
+    (SCENARIO.replace("eps = [0.01, 0.0, 0.0]", "eps = [0.01, 0.0]"),
+     ["[initial].eps: length 2, but the model has N = 3 modes"]),
+    (SCENARIO.replace("[initial]", "[initial]\nspin = 3"), ["[initial].spin: unknown key"]),
+    (SCENARIO.replace("rtol = 1e-10", "rtol = \"small\""), ["[simulation].rtol: expected a number"]),
+])
+def test_bad_scenario_is_a_one_line_error(model_file, tmp_path, text, fragments):
+    r = run("simulate", model_file, "--scenario", write(tmp_path, text))
+    assert_one_line_error(r, "s.toml", *fragments)
+
+
+def test_bad_study_lists_are_one_line_errors(model_file, tmp_path):
+    sc = write(tmp_path, SCENARIO)
+    assert_one_line_error(run("simulate", model_file, "-s", sc, "--compare", "full,stiff"), "--compare", "stiff")
+    assert_one_line_error(run("simulate", model_file, "-s", sc, "--truncation", "1,x"), "--truncation", "'x'")
+
+
+def test_missing_files_are_one_line_errors(model_file, tmp_path):
+    assert_one_line_error(run("simulate", tmp_path / "nope.h5"))
+    assert_one_line_error(run("simulate", model_file, "-s", tmp_path / "nope.toml"), "nope.toml")
