@@ -17,7 +17,7 @@ from .errors import ReadError
 from .fem.geometry import element_mass_matrices
 from .fem.mass import apply_mass
 from .fem.mesh import CellBlock, FEModes
-from .fem.quadrature import gauss_hex, tetrahedron_rule
+from .fem.quadrature import gauss_hex, gauss_line, gauss_quad, tetrahedron_rule, triangle_rule, wedge_rule
 from .invariants import integrate, largest_off_diagonal, modal_stiffness_damping, rigid_body_fit
 from .model import FlexModel, SurfaceMesh
 
@@ -31,6 +31,13 @@ RIGID_FIT = 0.99
 #: ... and |eigenvalue| is below this fraction of the first flexible one's
 RIGID_EIGENVALUE = 1e-4
 
+#: what the report says on a free-free model (MODEL.md section 2)
+FREE_FREE_NOTE = ("free-free model: its flexible modes have zero effective mass by construction "
+                  "(L = 0, and S = 0 about the centre of mass), so the effective-mass fractions say "
+                  "nothing about truncation here and the modes carry no linear coupling to the platform; "
+                  "for the 'rigid platform + flexible appendages' form extract a clamped-hub run (the hub's "
+                  "nodes fixed, e.g. sample_meshes/calculix/bus_hub_clamped.inp)")
+
 
 @dataclass
 class ExtractReport:
@@ -40,7 +47,8 @@ class ExtractReport:
     removed; kept_modes: solver mode numbers in the model; dropped_modes: removed by
     --modes / --max-frequency; largest_off_diagonal: of the modal mass matrix
     (relative); modal_mass_deviation: max |m_ii - 1| for mass-normalised modes;
-    crosscheck: {name: (fe2flex, solver, relative difference)}; warnings."""
+    crosscheck: {name: (fe2flex, solver, relative difference)}; notes (what the
+    figures mean for this model); warnings."""
 
     source: str
     units: str
@@ -53,6 +61,7 @@ class ExtractReport:
     crosscheck: dict = field(default_factory=dict)
     ccx_convention: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
     model: FlexModel | None = None
 
     def summary(self) -> str:
@@ -72,7 +81,9 @@ class ExtractReport:
         if self.crosscheck:
             out.append("cross-check against the solver (fe2flex | solver | relative difference):")
             for k, (a, b, r) in self.crosscheck.items():
-                out.append(f"   {k:38s} {_fmt(a):>14s} {_fmt(b):>14s}  {r:.2e}")
+                out.append(f"   {k:46s} {_fmt(a):>14s} {_fmt(b):>14s}  {r:.2e}")
+        for n in self.notes:
+            out.append(f"note: {n}")
         for w in self.warnings:
             out.append(f"warning: {w}")
         return "\n".join(out)
@@ -138,21 +149,36 @@ def _subset(fe: FEModes, ids: set) -> FEModes:
     return FEModes(fe.points, blocks, np.zeros((0, fe.points.shape[0], 3)), np.zeros(0), source=fe.source)
 
 
+#: ccx 2.20 integrates the mass at the stiffness's Gauss points (e_c3d.f: one loop
+#: over mint3d for both). Shells and beams are expanded into solids through the
+#: thickness / section; for a translational field the mass over the thickness or
+#: section is rho t (rho A) times the in-plane (axial) product at the expanded
+#: solid's in-plane (axial) points. Where that rule is not fe2flex's exact one:
+#: deck type -> the rule on fe2flex's reference cell of the deck element's kind.
+_CCX_RULES = {
+    "C3D20R": lambda: gauss_hex(2),          # 2x2x2 (checked: modal mass = I to 1e-14)
+    "C3D10": lambda: tetrahedron_rule(2),    # 4 points (checked likewise)
+    "S8R": lambda: gauss_quad(2),            # -> C3D20R: 2x2 in-plane (checked on a 3-D output run)
+    "S6": lambda: triangle_rule(2),          # -> C3D15: 3 x 3 points, 3 in-plane
+    "S3": lambda: triangle_rule(1),          # -> C3D6: 1 x 2 points, 1 in-plane
+    "C3D15": lambda: wedge_rule(2, 3),       # 9 points (gauss3d8)
+    "C3D6": lambda: wedge_rule(1, 2),        # 2 points (gauss3d7)
+    "B32R": lambda: gauss_line(2),           # -> C3D20R(B): 2 axial points (beamintscheme.f)
+}
+
+
 def _ccx_rule(etype: str):
-    """The mass rule ccx 2.20 uses where it is not fe2flex's exact one: C3D20R with
-    2x2x2 Gauss points, C3D10 with the 4-point (degree 2) rule."""
-    if etype == "C3D20R":
-        return gauss_hex(2)
-    if etype == "C3D10":
-        return tetrahedron_rule(2)
-    return None
+    """The mass rule ccx 2.20 uses for deck element type ``etype`` where it is not
+    fe2flex's exact one (see _CCX_RULES), else None."""
+    make = _CCX_RULES.get(etype)
+    return None if make is None else make()
 
 
 def mass_times(fe: FEModes, Z: np.ndarray, solver_rules: bool = False) -> np.ndarray:
     """Ms Z (n, k) for nodal fields Z (n, k): the consistent scalar mass matrix of
     fe.invariants' quadrature applied to arbitrary nodal vectors (kg x Z's units).
-    solver_rules: integrate C3D20R / C3D10 cells with ccx's own (reduced) mass rules
-    (fe.extra["element_types"]), to reproduce ccx's printed figures."""
+    solver_rules: integrate each cell with ccx's own mass rule for its deck type
+    (fe.extra["element_types"], _CCX_RULES), to reproduce ccx's printed figures."""
     Z = np.ascontiguousarray(Z, dtype=float)
     Y = np.zeros_like(Z)
     types = (fe.extra or {}).get("element_types", {}) if solver_rules else {}
@@ -285,6 +311,8 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
                            float(np.nan if fe.eigenvalue is None else fe.eigenvalue[i]))
                           for i in np.flatnonzero(rigid)]
     keep = ~rigid
+    if rigid.any():
+        report.notes.append(FREE_FREE_NOTE)
     wanted = parse_modes(modes)
     if wanted is not None:
         unknown = sorted(set(wanted) - set(numbers.tolist()))
@@ -342,11 +370,14 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
     return model, report
 
 
-def ccx_participation(fe: FEModes, scale=None) -> tuple[np.ndarray, np.ndarray]:
+def ccx_participation(fe: FEModes, scale=None, with_modal_mass: bool = False):
     """Participation factors in CalculiX's convention (N,3) and (N,3): z^T M x_j over
     the unconstrained dofs only, z the unit translations and the rotations e x r
-    about the FE coordinate origin (fe.constrained marks the *BOUNDARY dofs).
-    In SI for an SI fe (kg^1/2 and kg^1/2 m for mass-normalised modes)."""
+    about the FE coordinate origin (fe.constrained marks the *BOUNDARY dofs), with
+    ccx's own mass rules (mass_times(..., solver_rules=True)).
+    In SI for an SI fe (kg^1/2 and kg^1/2 m for mass-normalised modes).
+    with_modal_mass: also return the modal mass matrix (N,N) in ccx's mass, which
+    is the identity for ccx's mass-normalised modes up to what the .frd loses."""
     N, n = fe.n_modes, fe.points.shape[0]
     Phi = fe.shapes.transpose(1, 0, 2).reshape(n, 3 * N)
     Y = mass_times(fe, Phi, solver_rules=True).reshape(n, N, 3)           # (Ms phi_j) per node, per direction
@@ -354,9 +385,12 @@ def ccx_participation(fe: FEModes, scale=None) -> tuple[np.ndarray, np.ndarray]:
     Yf = Y * free[:, None, :]
     L = Yf.sum(axis=0)
     S = np.einsum("na,njb,abc->jc", fe.points, Yf, _eps())  # sum (r x (Ms phi)) . e_c ...
-    if scale is not None:
-        L, S = L * scale[:, None], S * scale[:, None]
-    return L, S
+    s = np.ones(N) if scale is None else np.asarray(scale, dtype=float)
+    L, S = L * s[:, None], S * s[:, None]
+    if not with_modal_mass:
+        return L, S
+    m = np.einsum("nia,nja->ij", fe.shapes.transpose(1, 0, 2), Y) * np.outer(s, s)
+    return L, S, m
 
 
 def _eps():
@@ -392,7 +426,7 @@ def _crosscheck(fe: FEModes, full: FlexModel, scale, units, report: ExtractRepor
                                                                      ref_cog=ref)
     if dat.participation is None:
         return
-    L, S = ccx_participation(fe, scale)
+    L, S, m_ccx = ccx_participation(fe, scale, with_modal_mass=True)
     s_part = np.sqrt(s_mass)
     refL = dat.participation[:, :3] * s_part
     refS = dat.participation[:, 3:] * s_part * s_len
@@ -401,7 +435,11 @@ def _crosscheck(fe: FEModes, full: FlexModel, scale, units, report: ExtractRepor
     if not rows:
         return
     a, b = np.array(rows).T
-    report.ccx_convention.update(L=L[a], S=S[a], ref_L=refL[b], ref_S=refS[b], mode_numbers=fe.mode_numbers[a])
+    report.ccx_convention.update(L=L[a], S=S[a], ref_L=refL[b], ref_S=refS[b], mode_numbers=fe.mode_numbers[a],
+                                 modal_mass=m_ccx[np.ix_(a, a)], modal_mass_exact=full.modal_mass[np.ix_(a, a)])
+    if (fe.extra or {}).get("mass_normalised"):
+        dev = float(np.abs(m_ccx[np.ix_(a, a)] - np.eye(a.size)).max())
+        cc["modal mass in ccx's mass rules: max |m - I|"] = (None, None, dev)
     cc["participation L (ccx convention)"] = (None, None, _relmat(L[a], refL[b]))
     cc["participation S about FE origin (ccx conv.)"] = (None, None, _relmat(S[a], refS[b]))
     # the whole-body figures (equal to ccx's for a free-free model)

@@ -419,11 +419,11 @@ def test_missing_file_is_a_read_error(tmp_path):
 # --- the shipped samples, converted from real ccx output --------------------------------------
 
 SAMPLES = Path(__file__).resolve().parents[1] / "sample_meshes"
-PIPE_AREA = np.pi * (0.02**2 - 0.018**2)  # bus.inp: *BEAM SECTION, SECTION=PIPE, 0.02, 0.002
+BOOM_AREA = 0.04 * 0.04  # bus.inp: *BEAM SECTION, SECTION=RECT, 0.04, 0.04
 #: bus.inp's materials and sections, per element set, for the formats without cell data
-BUS_OPTIONS = dict(density={"BUS": 250.0, "PANEL_TOP": 1600.0, "PANEL_BOT": 1600.0,
+BUS_OPTIONS = dict(density={"BUS": 250.0, "PANEL_TOP": 1784.0, "PANEL_BOT": 1784.0,
                             "BOOM": 2700.0},
-                   thickness=0.01, area=PIPE_AREA)
+                   thickness=0.01, area=BOOM_AREA)
 
 
 @pytest.fixture(scope="module")

@@ -168,13 +168,56 @@ def block_tet10():
     return ["block_tet10"]
 
 
-def bus():
-    """(c) Spacecraft-like bus, free-free, SI: a C3D20 box 1.0 x 1.0 x 1.2 m, two S8R solar
-    panels (one on the top face reaching out in +y, one on the bottom face reaching out in -y;
-    each shares its first row of nodes with the box face), a B32R pipe boom along +x
-    rooted on the top face, point masses (*MASS) for two instruments and a boom-tip magnetometer."""
+def wedge15_block(nodes, lo, hi, n):
+    """C3D15 connectivity (Abaqus order: bottom triangle 1-3 counter-clockwise seen from
+    the top one 4-6, then bottom edges 1-2, 2-3, 3-1, top edges, vertical edges): each
+    hex cell of a structured block lo..hi, n = (nx, ny, nz), split into two wedges."""
+    h = [(hi[d] - lo[d]) / n[d] for d in range(3)]
+    cells = []
+    for i, j, k in itertools.product(range(n[0]), range(n[1]), range(n[2])):
+        x0, y0, z0 = lo[0] + i * h[0], lo[1] + j * h[1], lo[2] + k * h[2]
+        quad = [(x0, y0), (x0 + h[0], y0), (x0 + h[0], y0 + h[1]), (x0, y0 + h[1])]
+        for tri in ((quad[0], quad[1], quad[2]), (quad[0], quad[2], quad[3])):
+            bot = [(x, y, z0) for x, y in tri]
+            top = [(x, y, z0 + h[2]) for x, y in tri]
+            mid = lambda a, b: tuple((a[d] + b[d]) / 2 for d in range(3))  # noqa: E731
+            pts = (bot + top + [mid(bot[a], bot[(a + 1) % 3]) for a in range(3)]
+                   + [mid(top[a], top[(a + 1) % 3]) for a in range(3)]
+                   + [mid(bot[a], top[a]) for a in range(3)])
+            cells.append([nodes(*q) for q in pts])
+    return cells
+
+
+def plate_c3d15():
+    """(d) Steel cantilever plate 0.6 x 0.4 x 0.02 m of C3D15 wedges (6x4x1 hexes split in
+    two), clamped at x = 0; SI. 37.68 kg, centre (0.3, 0.2, 0.01)."""
+    nodes = Nodes()
+    cells = wedge15_block(nodes, (0.0, 0.0, 0.0), (0.6, 0.4, 0.02), (6, 4, 1))
+    el, _ = element_card("C3D15", "PLATE", cells, 1)
+    clamp = [i + 1 for i, p in enumerate(nodes.xyz) if abs(p[0]) < 1e-12]
+    deck = ("*HEADING\nfe2flex sample (d): clamped C3D15 wedge plate, SI\n"
+            + nodes.card() + el + nset_card("ROOT", clamp)
+            + "*MATERIAL, NAME=STEEL\n*ELASTIC\n210e9, 0.3\n*DENSITY\n7850.\n"
+            "*SOLID SECTION, ELSET=PLATE, MATERIAL=STEEL\n*BOUNDARY\nROOT, 1, 3\n" + step(10, "PLATE"))
+    (HERE / "plate_c3d15.inp").write_text(deck)
+    return ["plate_c3d15"]
+
+
+def bus_deck(heading, double=False, clamped=False, n_modes=18):
+    """(c) Spacecraft-like bus, SI: a C3D20 core 1.0 x 1.0 x 1.2 m, two S8R solar panels
+    (1.0 x 2.5 m, one on the top face reaching out in +y, one on the bottom face reaching
+    out in -y; each shares its first rows of nodes with the core face), a B32R boom of
+    square section along +x rooted on the top face, point masses (*MASS) for two
+    instruments and a boom-tip magnetometer. Free-free, or (clamped) with every node of
+    the core fixed: the appendages' cantilevered modes relative to a rigid hub.
+
+    Dimensions and densities make every figure ccx prints for the set STRUCT an exact
+    short decimal (7 printed digits lose nothing): core 300 kg, panels 2 x 44.6 kg
+    (1784 kg/m^3 x 0.01 m), boom 10.8 kg (0.04 x 0.04 m, 2700 kg/m^3, 2.5 m), so
+    400 kg in all with its centre at (8.1/400, 0, 6.48/400) = (0.02025, 0, 0.0162) m."""
     nodes = Nodes()
     box = hex20_block(nodes, (-0.5, -0.5, -0.6), (0.5, 0.5, 0.6), (2, 2, 2))
+    core_nodes = sorted({n for c in box for n in c})
     top = s8_grid(nodes, (-0.5, 0.0, 0.6), (1.0, 0.0, 0.0), (0.0, 2.5, 0.0), 2, 5)
     bot = s8_grid(nodes, (-0.5, 0.0, -0.6), (1.0, 0.0, 0.0), (0.0, -2.5, 0.0), 2, 5)
     # the boom's first two elements lie along the top panel's root line on the box face
@@ -188,24 +231,39 @@ def bus():
     mass_nodes = [nodes(0.5, 0.5, -0.6), nodes(-0.5, -0.5, 0.0)]
     t5, nxt = element_card("MASS", "INSTR", [[n] for n in mass_nodes], nxt)
     t6, nxt = element_card("MASS", "TIPMASS", [[nodes(2.0, 0.0, 0.6)]], nxt)
-    deck = ("*HEADING\nfe2flex sample (c): free-free bus with two solar panels, a boom and point masses, SI\n"
+    # the shells' and the boom's nodes on the core get their rotations fixed too, so
+    # ccx ties their expanded nodes rigidly to them (a *BOUNDARY on translations alone
+    # leaves the expanded nodes free to move about a fixed mid node)
+    shared = sorted(set(core_nodes) & {n for c in top + bot + boom for n in c})
+    support = (nset_card("CORE", core_nodes) + nset_card("ROOTS", shared)
+               + "*BOUNDARY\nCORE, 1, 3\nROOTS, 4, 6\n") if clamped else ""
+    return ("*HEADING\n" + heading + "\n"
             + nodes.card() + text + t2 + t3 + t4 + t5 + t6
             + "*ELSET, ELSET=PANELS\nPANEL_TOP, PANEL_BOT\n"
             "*ELSET, ELSET=STRUCT\nBUS, PANELS, BOOM\n"
             "*MATERIAL, NAME=CORE\n*ELASTIC\n20e9, 0.3\n*DENSITY\n250.\n"
-            "*MATERIAL, NAME=CFRP\n*ELASTIC\n60e9, 0.3\n*DENSITY\n1600.\n"
+            "*MATERIAL, NAME=CFRP\n*ELASTIC\n60e9, 0.3\n*DENSITY\n1784.\n"
             "*MATERIAL, NAME=AL\n*ELASTIC\n70e9, 0.33\n*DENSITY\n2700.\n"
             "*SOLID SECTION, ELSET=BUS, MATERIAL=CORE\n"
             "*SHELL SECTION, ELSET=PANELS, MATERIAL=CFRP\n0.01\n"
-            "*BEAM SECTION, ELSET=BOOM, MATERIAL=AL, SECTION=PIPE\n0.02, 0.002\n0., 0., 1.\n"
-            "*MASS, ELSET=INSTR\n20.\n*MASS, ELSET=TIPMASS\n2.\n"
-            + step(18, "STRUCT", shells=True))
-    (HERE / "bus.inp").write_text(deck)
-    return ["bus"]
+            "*BEAM SECTION, ELSET=BOOM, MATERIAL=AL, SECTION=RECT\n0.04, 0.04\n0., 0., 1.\n"
+            "*MASS, ELSET=INSTR\n20.\n*MASS, ELSET=TIPMASS\n2.\n" + support
+            + step(n_modes, "STRUCT", double=double, shells=True))
+
+
+def bus():
+    jobs = {"bus": bus_deck("fe2flex sample (c): free-free bus with two solar panels, a boom and point masses, SI"),
+            "bus_double": bus_deck("fe2flex sample (c): the bus with a double-precision binary .frd", double=True),
+            "bus_hub_clamped": bus_deck("fe2flex sample (c'): the bus with its core clamped (appendage modes "
+                                        "relative to a rigid hub), double-precision .frd",
+                                        double=True, clamped=True, n_modes=12)}
+    for name, deck in jobs.items():
+        (HERE / f"{name}.inp").write_text(deck)
+    return list(jobs)
 
 
 def main(argv):
-    jobs = beam_hex20r() + panel_s8r() + block_tet10() + bus()
+    jobs = beam_hex20r() + panel_s8r() + block_tet10() + bus() + plate_c3d15()
     if "--decks" in argv:
         return 0
     ccx = shutil.which("ccx")
