@@ -88,3 +88,122 @@ def test_reader_reads_what_ccx_writes_now(tmp_path):
     fresh, shipped = read(tmp_path / "panel_s8r.frd"), read(SAMPLES / "panel_s8r.frd")
     np.testing.assert_allclose(fresh.frequency, shipped.frequency, rtol=1e-6)
     assert fresh.shapes.shape == shipped.shapes.shape
+
+
+# -- inverted element, short DISP block, sets and sections -----------------------------
+_DECK_E1 = "1, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,\n16, 17, 18, 19, 20"
+#: element 1 mirrored (bottom and top faces swapped): det J < 0 everywhere
+_MIRRORED = [5, 6, 7, 8, 1, 2, 3, 4, 13, 14, 15, 16, 9, 10, 11, 12, 17, 18, 19, 20]
+
+
+def _frd_nodes(ids):  # an ASCII .frd element's two -2 records (format 1: 10-digit ids)
+    return b"\n".join(b" -2" + b"".join(b"%10d" % n for n in ids[k:k + 10]) for k in (0, 10))
+
+
+def _mirror_element_1(inp, frd):
+    inp = inp.replace(_DECK_E1, "1, " + ", ".join(map(str, _MIRRORED[:15])) + ",\n"
+                      + ", ".join(map(str, _MIRRORED[15:])))
+    frd_order = _MIRRORED[:12] + _MIRRORED[16:] + _MIRRORED[12:16]    # FRD_TO_VTK["hex20"]
+    old = _frd_nodes(list(range(1, 13)) + [17, 18, 19, 20, 13, 14, 15, 16])
+    assert old in frd or not frd
+    return inp, frd.replace(old, _frd_nodes(frd_order), 1)
+
+
+def test_inverted_element_is_named(tmp_path):
+    from fe2flex.extract import extract
+    path = _break(tmp_path, "beam_hex20r", _mirror_element_1)
+    with pytest.raises(ReadError) as e:
+        extract(path)
+    assert str(e.value).startswith("element 1 (hex20): inverted (det J = -") and "\n" not in str(e.value)
+
+
+def _drop_last_disp_record(inp, frd):
+    if not frd:
+        return inp, frd
+    lines = frd.split(b"\n")
+    head = next(i for i, ln in enumerate(lines) if ln.startswith(b"  100CL"))
+    end = next(i for i in range(head, len(lines)) if lines[i].startswith(b" -3"))
+    n = int(lines[head][24:].split()[0])
+    lines[head] = lines[head].replace(b" %d " % n, b" %d " % (n - 1), 1)
+    del lines[end - 1]
+    return inp, b"\n".join(lines)
+
+
+def test_disp_block_shorter_than_the_mesh_names_the_mode_and_both_counts(tmp_path):
+    path = _break(tmp_path, "beam_hex20r", _drop_last_disp_record)
+    with pytest.raises(ReadError) as e:
+        read(path)
+    n = len(read(SAMPLES / "beam_hex20r.frd").points)
+    assert f"mode 1: the DISP block has {n - 1} nodes, the mesh {n}" in str(e.value)
+
+
+def test_nset_generate_lists_first_to_last_by_step(tmp_path):
+    from fe2flex.readers.calculix_inp import read_deck
+    deck = ("*NODE\n" + "".join(f"{i}, {i}., 0., 0.\n" for i in range(1, 11))
+            + "*ELEMENT, TYPE=B31, ELSET=B\n1, 1, 2\n*NSET, NSET=ODD, GENERATE\n1, 9, 2\n"
+            "*NSET, NSET=ALLN, GENERATE\n1, 10\n*BOUNDARY\nODD, 1, 3\n")
+    (tmp_path / "d.inp").write_text(deck)
+    d = read_deck(tmp_path / "d.inp")
+    assert d.nsets["ODD"] == [1, 3, 5, 7, 9] and d.nsets["ALLN"] == list(range(1, 11))
+    assert sorted(d.boundary) == [1, 3, 5, 7, 9] and d.boundary[5] == {1, 2, 3}
+
+
+_BEAM_DECK = """*NODE
+1, 0, 0, 0
+2, 0.25, 0, 0
+3, 0.5, 0, 0
+4, 0.75, 0, 0
+5, 1.0, 0, 0
+*ELEMENT, TYPE=B32R, ELSET=BOOM
+1, 1, 2, 3
+2, 3, 4, 5
+*MATERIAL, NAME=AL
+*ELASTIC
+70e9, 0.33
+*DENSITY
+2700.
+*BEAM SECTION, ELSET=BOOM, MATERIAL=AL, SECTION={section}
+{dims}
+0., 0., 1.
+*BOUNDARY
+1, 1, 6
+*STEP
+*FREQUENCY
+2
+*NODE FILE, OUTPUT=2D
+U
+*EL PRINT, ELSET=BOOM, TOTALS=ONLY
+EMAS
+*END STEP
+"""
+
+
+@pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX ccx is not installed")
+@pytest.mark.parametrize("section,dims,area,ccx_rtol", [
+    # BOX a, b, t1..t4: a b - (a - t1 - t3)(b - t2 - t4); ccx's beamintscheme is exact for it
+    ("BOX", (0.1, 0.05, 0.01, 0.002, 0.004, 0.006), 0.1 * 0.05 - 0.086 * 0.042, 1e-6),
+    # CIRC d1, d2: pi d1 d2 / 4; ccx's 50-point rule integrates 1.2 % less (measured)
+    ("CIRC", (0.02, 0.01), np.pi * 0.02 * 0.01 / 4, 1.5e-2),
+])
+def test_beam_section_area_is_the_section_ccx_integrates(tmp_path, section, dims, area, ccx_rtol):
+    from fe2flex.extract import extract
+    (tmp_path / "b.inp").write_text(_BEAM_DECK.format(section=section, dims=", ".join(map(str, dims))))
+    subprocess.run(["ccx", "-i", "b"], cwd=tmp_path, check=True, capture_output=True)
+    m, r = extract(tmp_path / "b.frd", origin="fe")
+    assert abs(m.mass - 2700 * area * 1.0) < 1e-12 * m.mass
+    emas = r.ccx_convention["emas"]["BOOM"]["ref_mass"]
+    assert abs(m.mass - emas) <= ccx_rtol * emas
+
+
+def test_c3d15_wedges_read_with_positive_volume_and_ccx_mass():
+    # plate_c3d15: wedges written as ccx wants them (it rejects a non-positive
+    # Jacobian), bottom triangle counter-clockwise seen from the top one, as in
+    # fe2flex's (VTK) wedge15: the det J check passes and the volume is the plate's
+    from fe2flex.extract import extract
+    fe = read(SAMPLES / "plate_c3d15.frd")
+    assert [b.kind for b in fe.blocks] == ["wedge15"]
+    m, r = extract(SAMPLES / "plate_c3d15.frd", origin="fe")
+    assert abs(m.mass - 7850 * 0.6 * 0.4 * 0.02) < 1e-9 * m.mass
+    # ccx's 9-point C3D15 mass rule (3 in-plane x 3 through) normalises its modes
+    c = r.ccx_convention
+    assert np.abs(c["modal_mass"] - np.eye(len(c["modal_mass"]))).max() < 2e-5

@@ -161,6 +161,9 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
         bad = sid[pos] != ids
         if bad.any():
             node = int(ids[np.argmax(bad)])
+            if len(sid) < n:
+                raise ReadError(f"{path}: mode {m.number}: the DISP block has {len(sid)} nodes, the "
+                                f"mesh {n} (no displacement for node {node})")
             hint = (" (shells and beams need *NODE FILE, OUTPUT=2D so that the .frd holds "
                     "their own nodes)" if any(DECK_TYPES[t][0] in ("quad8", "quad4", "tri3", "tri6",
                                                                     "line2", "line3")

@@ -128,18 +128,24 @@ def _int(tok: str, where: str) -> int:
 
 
 def beam_area(section: str, dims: list[float], where: str) -> float:
-    """Cross-section area of a ccx *BEAM SECTION (deck length units squared)."""
+    """Cross-section area of a ccx *BEAM SECTION (deck length units squared).
+
+    RECT: thicknesses in the local 1 and 2 directions. CIRC: the ellipse's extents
+    (diameters) in 1 and 2, area pi d1 d2 / 4 (ccx 2.20's own 50-point CIRC rule
+    integrates 1.2 % less: measured with EMAS). PIPE: outer radius, wall thickness.
+    BOX: outer sides a, b and walls t1..t4, area a b - (a - t1 - t3)(b - t2 - t4)
+    (the weights of ccx's beamintscheme.f sum to it; EMAS agrees)."""
     s = section.upper()
     if s == "RECT":
         return dims[0] * dims[1]
     if s == "CIRC":
-        return math.pi * dims[0] * dims[1]  # ccx: semi-axes (ellipse), = pi r^2 for a circle
+        return math.pi * dims[0] * dims[1] / 4.0
     if s == "PIPE":
         ro, t = dims[0], dims[1]
         return math.pi * (ro ** 2 - (ro - t) ** 2)
-    if s == "BOX":  # a, b outer sides; t1..t4 wall thicknesses
+    if s == "BOX":
         a, b, t1, t2, t3, t4 = dims[:6]
-        return a * b - (a - t2 - t4) * (b - t1 - t3)
+        return a * b - (a - t1 - t3) * (b - t2 - t4)
     raise ReadError(f"{where}: *BEAM SECTION, SECTION={section}: area unknown; give it with --area")
 
 
