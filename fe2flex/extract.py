@@ -266,6 +266,7 @@ def _plausibility(mass: float, units: str, fe: FEModes, warnings: list) -> None:
 
 def extract(path, deck=None, density=None, thickness=None, area=None, origin="com", axes=None,
             modes=None, max_frequency=None, damping_ratio=0.0, units="SI", surface=True,
+            mode_fields=None, frequencies=None,
             progress: Callable[[str, float], None] | None = None):
     """Read FE modal output at ``path`` and integrate its invariants -> (FlexModel, ExtractReport).
 
@@ -274,15 +275,26 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
     FE coordinate origin) or a point (3,) in FE coordinates (input units). axes:
     (3,3) proper rotation, rows = body axes in FE coordinates. modes: "1-12,15" or a
     list of 1-based solver mode numbers; max_frequency Hz; damping_ratio: one value
-    or one per kept mode. units: "SI" or "mm-t-s" (converted to SI). The model is SI."""
-    from .readers import read
+    or one per kept mode. units: "SI" or "mm-t-s" (converted to SI). The model is SI.
+    mode_fields (point-data names in mode order, or one glob) and frequencies (N,) Hz:
+    for the readers that take them (meshio inputs, fe2flex.readers.meshio_adapter)."""
+    import inspect
+
+    from .readers import reader_for
     say = progress or (lambda stage, frac: None)
     if units not in UNITS:
         raise ReadError(f"--units {units!r}: expected one of {', '.join(UNITS)}")
-    opts = {k: v for k, v in dict(deck=deck, density=density, thickness=thickness, area=area).items()
+    opts = {k: v for k, v in dict(deck=deck, density=density, thickness=thickness, area=area,
+                                  mode_fields=mode_fields, frequencies=frequencies).items()
             if v is not None}
+    reader = reader_for(path)
+    takes = inspect.signature(reader).parameters
+    for k in opts:
+        if k not in takes:
+            raise ReadError(f"--{k.replace('_fields', '-field').replace('_', '-')}: not an option for "
+                            f"{path} (its reader takes {', '.join(p for p in takes if p != 'path')})")
     say("reading", 0.0)
-    fe_in = read(path, **opts)
+    fe_in = reader(path, **opts)
     if fe_in.n_modes == 0:
         raise ReadError(f"{path}: no modes found")
     fe = to_si(fe_in, units)

@@ -54,3 +54,34 @@ def test_missing_density_exits_non_zero_and_writes_nothing(tmp_path):
     r = CliRunner().invoke(cli, ["extract", str(d / "panel_s8r.frd"), "--units", "mm-t-s"])
     assert r.exit_code == EXIT_ERROR and "no density for element set PANEL" in r.output
     assert not (d / "panel_s8r.h5").exists()
+
+
+MESHIO = SAMPLES.parent / "meshio"
+
+
+def test_mode_fields_and_frequencies_reach_the_meshio_reader(tmp_path):
+    out = tmp_path / "m.h5"
+    # bus.vtu holds mode_1..mode_18 of bus.frd; pick two flexible ones and give them new frequencies
+    r = CliRunner().invoke(cli, ["extract", str(MESHIO / "bus.vtu"), "-o", str(out), "--quiet",
+                                 "--mode-field", "mode_8", "--mode-field", "mode_7", "--frequencies", "1.5,2.5"])
+    assert r.exit_code == 0, r.output
+    m = fe2flex.load(out)
+    assert m.n_modes == 2 and np.allclose(m.frequency, [1.5, 2.5])
+    from fe2flex.extract import extract
+    want = extract(SAMPLES / "bus.frd", modes="7-8")[0]
+    assert np.allclose(np.abs(m.L), np.abs(want.L[::-1]), atol=1e-9 * np.sqrt(want.mass))
+
+
+def test_one_glob_selects_the_modes_in_number_order(tmp_path):
+    out = tmp_path / "g.h5"
+    r = CliRunner().invoke(cli, ["extract", str(MESHIO / "bus.vtu"), "-o", str(out), "--quiet",
+                                 "--mode-field", "mode_1?"])
+    assert r.exit_code == 0, r.output
+    assert fe2flex.load(out).n_modes == 9                # mode_10 .. mode_18, all flexible
+
+
+def test_meshio_options_on_a_frd_exit_non_zero_with_one_line(tmp_path):
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "beam_hex20r.frd"), "-o", str(tmp_path / "x.h5"),
+                                 "--frequencies", "1,2"])
+    assert r.exit_code == EXIT_ERROR and "--frequencies: not an option for" in r.output
+    assert len(r.output.strip().splitlines()) == 1

@@ -33,8 +33,17 @@ def _floats(text, what, n=None):
     return vals
 
 
+def _mode_fields(values):
+    """('mode_*',) -> 'mode_*' (one glob); ('a', 'b') -> ['a', 'b']; () -> None."""
+    if not values:
+        return None
+    if len(values) == 1 and any(c in values[0] for c in "*?["):
+        return values[0]
+    return list(values)
+
+
 def run(input, deck, output, density, thickness, area, origin, axes, modes, max_frequency,
-        damping_ratio, units, no_surface, quiet):
+        damping_ratio, units, no_surface, quiet, mode_field, frequencies):
     from ..extract import extract
     if origin.lower() not in ("com", "fe"):
         origin = _floats(origin, "origin", 3)
@@ -59,7 +68,9 @@ def run(input, deck, output, density, thickness, area, origin, axes, modes, max_
                                 area=_number_or_sets(area, "area"), origin=origin, axes=ax,
                                 modes=modes, max_frequency=max_frequency,
                                 damping_ratio=zeta if len(zeta) > 1 else zeta[0], units=units,
-                                surface=not no_surface, progress=progress)
+                                surface=not no_surface, mode_fields=_mode_fields(mode_field),
+                                frequencies=None if frequencies is None else _floats(frequencies, "frequencies"),
+                                progress=progress)
     finally:
         if ctx is not None:
             ctx.__exit__(None, None, None)
@@ -87,4 +98,8 @@ command = click.command("extract", help="Integrate FE modal output (CalculiX .fr
     click.option("--damping-ratio", default="0", show_default=True, help="one value or one per kept mode")(
     click.option("--units", type=click.Choice(["SI", "mm-t-s"]), default="SI", show_default=True)(
     click.option("--no-surface", is_flag=True, help="leave the surface mesh out")(
-    click.option("--quiet", is_flag=True, help="no summary")(run)))))))))))))))
+    click.option("--quiet", is_flag=True, help="no summary")(
+    click.option("--mode-field", multiple=True,
+                 help="meshio inputs: point-data array of a mode (repeatable, in mode order) or one glob")(
+    click.option("--frequencies", default=None, help="meshio inputs: the modes' frequencies, Hz, comma-separated")(
+        run)))))))))))))))))
