@@ -115,7 +115,7 @@ def test_quaternion_close_to_unit_is_normalised():
     ("[[input]]\nload = \"torque\"\ndirection = [0, 0, 1]\nprofile = \"ramp\"\nstart = 2\nend = 1\nafter = 1\n",
      "[[input]] #1 .end: 1.0 must be greater than start = 2.0"),
     ("[[input]]\nload = \"torque\"\ndirection = [0, 0, 1]\nprofile = \"table\"\ntimes = [0, 2, 1]\nvalues = [0, 1, 0]\n",
-     "[[input]] #1 .times: not strictly increasing"),
+     "[[input]] #1 .times: decreasing"),
     ("[[input]]\nload = \"torque\"\ndirection = [0, 0, 1]\nprofile = \"table\"\ntimes = [0, 1]\nvalues = [0, 1, 0]\n",
      "[[input]] #1 .values: length 3, but times has length 2"),
     ("[simulation]\nduration = 1\noutput_step = 2\n", "[simulation].output_step: 2.0 is longer than duration"),
@@ -190,6 +190,12 @@ def test_table_passes_through_its_points_and_holds_outside(values):
     for t, v in zip(times, values):
         assert tab(t) == v
     assert tab(-5.0) == values[0] and tab(len(values) + 5.0) == values[-1]
+
+
+def test_table_time_given_twice_is_a_jump():
+    tab = Table((0.0, 5.0, 5.0, 10.0), (1.0, 1.0, -1.0, -1.0))
+    assert (tab(4.999), tab(5.0), tab(7.0), tab(-1.0), tab(11.0)) == (1.0, -1.0, -1.0, 1.0, -1.0)
+    assert Table((0.0, 2.0), (0.0, 4.0))(0.5) == 1.0
 
 
 def test_step_switches_at_its_time():

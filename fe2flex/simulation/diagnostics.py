@@ -4,17 +4,20 @@ check of the deformation (schemas/scenario.md, "Checks").
 
 Relative drift = max over the run of |X(t) - X(0)| / scale, with the scales:
 
-- P: max(max_t |P(t)|, sqrt(2 M T_max));
-- H: max(max_t |H(t)|, sqrt(2 J_max T_max)), J_max the largest principal inertia about O;
+- P: the largest linear momentum any part of the system carries at one time,
+  max_t (M |v| + |c0| |omega| + |L^T epsdot|), or max_t |P| if larger;
+- H: the same for angular momentum, max_t (|J omega| + sum_j (Yg_j |gammadot_j| +
+  Iws_j |Omega_j|) + |S^T epsdot| + |R| |P|), or max_t |H| if larger;
 - E - E0 - W: max over the run of max(E(t), |W(t)|).
 
 Why these: a run that starts at rest and is spun up by its motors has H = P = 0 and
-E0 = 0, so the drift of a conserved quantity needs a scale the run itself shows.
-For a rigid body |h| = |J omega| <= sqrt(J_max) sqrt(omega^T J omega) = sqrt(2 J_max T)
-(and |p| = sqrt(2 M T) in translation), so a drift small against sqrt(2 J_max T_max)
-is small against any momentum the run's motion could carry. For the energy, E >= 0
-and W is the energy the motors, damping and loads put in or took out: an error
-small against the larger of the two is small against every energy in the run.
+E0 = 0, and a run whose wheels cancel each other has a total much smaller than
+what its parts carry; the integrator's error scales with what the parts carry
+(each is a state it integrates), so a drift small against that is the honest
+figure, and one against |H0| alone could be 0/0 or flatter the run by nothing.
+For the energy, E >= 0 and W is the energy the motors, damping and loads put in
+or took out: an error small against the larger of the two is small against every
+energy in the run.
 """
 from __future__ import annotations
 
@@ -55,20 +58,34 @@ def _relative(absolute: float, scale: float) -> float:
     return absolute / scale if scale > 0.0 else float("inf")
 
 
+def momentum_scales(traj, model) -> tuple[float, float]:
+    """(P scale N s, H scale N m s) of ``traj``: the largest momentum the parts of
+    the system carry at one time (see the module docstring)."""
+    w = model.wheels
+    v = np.linalg.norm(traj.velocity, axis=1)
+    om = np.linalg.norm(traj.omega, axis=1)
+    P_parts = (model.mass * v + np.linalg.norm(model.first_moment) * om
+               + np.linalg.norm(traj.eps_dot @ model.L, axis=1))
+    H_parts = (np.linalg.norm(traj.omega @ model.inertia, axis=1)
+               + np.abs(traj.gimbal_rate) @ w.Yg + np.abs(traj.wheel_speed) @ w.Iws
+               + np.linalg.norm(traj.eps_dot @ model.S, axis=1)
+               + np.linalg.norm(traj.position, axis=1) * np.linalg.norm(traj.linear_momentum, axis=1))
+    P = max(float(np.max(P_parts)), float(np.max(np.linalg.norm(traj.linear_momentum, axis=1))))
+    H = max(float(np.max(H_parts)), float(np.max(np.linalg.norm(traj.angular_momentum, axis=1))))
+    return P, H
+
+
 def conservation_checks(traj, model, momentum_threshold: float, energy_threshold: float) -> list[Check]:
     """The drifts of H, P and E - E0 - W over ``traj`` (see the module docstring)."""
-    T = traj.kinetic_energy if traj.kinetic_energy is not None else traj.energy
-    T_max = float(np.max(T)) if T.size else 0.0
-    J_max = float(np.max(np.linalg.eigvalsh(model.inertia)))
+    P_scale, H_scale = momentum_scales(traj, model)
     # what the hypothesis conserves (fe2flex.dynamics.hypotheses: holding O takes
     # away P; the linearised models keep at most E): the rest is reported, not judged
     applies = hypothesis(traj.hypotheses).conserves
     out = []
-    for name, label, X, mass, units in (
-            ("angular_momentum", "H", traj.angular_momentum, J_max, "N m s"),
-            ("linear_momentum", "P", traj.linear_momentum, model.mass, "N s")):
+    for name, label, X, scale, units in (
+            ("angular_momentum", "H", traj.angular_momentum, H_scale, "N m s"),
+            ("linear_momentum", "P", traj.linear_momentum, P_scale, "N s")):
         err = float(np.max(np.linalg.norm(X - X[0], axis=1)))
-        scale = max(float(np.max(np.linalg.norm(X, axis=1))), float(np.sqrt(2.0 * mass * T_max)))
         out.append(Check(name, label, _relative(err, scale), momentum_threshold, scale, err, units,
                          name in applies))
     resid = traj.energy - traj.energy[0] - traj.work

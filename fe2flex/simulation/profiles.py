@@ -7,10 +7,9 @@ letting the step control stumble over the kink.
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
-
-import numpy as np
 
 
 @dataclass(frozen=True)
@@ -77,13 +76,21 @@ class Sine:
 
 @dataclass(frozen=True)
 class Table:
-    """Piecewise linear through (times, values), held at the end values outside."""
+    """Piecewise linear through (times, values), held at the end values outside.
+    times are non-decreasing; a time given twice is a jump, the later value
+    holding from that time on."""
 
     times: tuple[float, ...]
     values: tuple[float, ...]
 
     def __call__(self, t: float) -> float:
-        return float(np.interp(t, self.times, self.values))
+        ts, vs = self.times, self.values
+        i = bisect.bisect_right(ts, t) - 1      # last breakpoint <= t (the later of a pair)
+        if i < 0:
+            return vs[0]
+        if i >= len(ts) - 1:
+            return vs[-1]
+        return vs[i] + (vs[i + 1] - vs[i]) * (t - ts[i]) / (ts[i + 1] - ts[i])
 
     def breakpoints(self) -> tuple[float, ...]:
         return tuple(self.times)

@@ -52,13 +52,18 @@ def _integrate(fun, y0, times, breaks, scenario, method):
     nfev = 0
     messages = []
     for a, b in zip(edges[:-1], edges[1:]):
+        # Profiles are right-continuous (a step or table jump takes its new value at
+        # the jump time), but the last stage of the step that ends a segment at b
+        # belongs to the segment before the jump: evaluate it just short of b.
+        b_left = b - 1e-13 * max(1.0, abs(b))
+        seg = fun if b == scenario.duration else (lambda t, y, _b=b_left: fun(t if t < _b else _b, y))
         sel = np.nonzero((times > a) & (times <= b))[0]
         te = np.concatenate([times[sel], [b]]) if (not sel.size or times[sel[-1]] < b) else times[sel]
         if method == "DOP853-compiled":
             from .compiled import solve_dop853
-            sol = solve_dop853(fun, (a, b), y, te, rtol=scenario.rtol, atol=scenario.atol)
+            sol = solve_dop853(seg, (a, b), y, te, rtol=scenario.rtol, atol=scenario.atol)
         else:
-            sol = solve_ivp(fun, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol,
+            sol = solve_ivp(seg, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol,
                             atol=scenario.atol)
         nfev += int(sol.nfev)
         if not sol.success:

@@ -301,8 +301,8 @@ def _input(number: int, section: SectionSpec, raw) -> InputSpec:
         t, v = args["times"], args["values"]
         if len(t) != len(v):
             raise ScenarioError(f"{where} .values: length {len(v)}, but times has length {len(t)}")
-        if np.any(np.diff(t) <= 0):
-            raise ScenarioError(f"{where} .times: not strictly increasing")
+        if np.any(np.diff(t) < 0):
+            raise ScenarioError(f"{where} .times: decreasing (times must not decrease)")
         args = {"times": tuple(float(x) for x in t), "values": tuple(float(x) for x in v)}
     profile = PROFILES[pname](**args)
     extra = {k: vals[k] for k in ("wheel", "axis", "kind", "load", "direction", "mode") if k in vals}

@@ -1,0 +1,93 @@
+"""`fe2flex demo [--out-dir DIR]`: the whole chain on the bundled sample.
+
+Extracts the CalculiX spacecraft (a bus with two solar panels and a boom,
+sample_meshes/calculix/bus_hub_clamped.*: the appendages' modes relative to the
+rigid core, the rigid platform + flexible appendages of MODEL.md), mounts a four-VSCMG pyramid on it, runs a
+30 s gimbal slew (fe2flex/data/demo/slew.toml) and writes demo.h5 (the model),
+demo-states.h5 (the time histories) and demo.rrd (open with `rerun demo.rrd`),
+then prints the model and run summaries.
+
+The sample is taken from the source tree's sample_meshes/calculix/ when fe2flex
+runs from a checkout, else from the copy installed as package data (fe2flex.data).
+"""
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import click
+import numpy as np
+
+from ..errors import Fe2flexError
+
+#: the pyramid of sample_meshes/vscmg_pyramid.toml (Schaub & Junkins' VSCMG
+#: example inertias): skew angle beta = 54.74 deg, wheels 0.3 m from O
+BETA = np.radians(54.74)
+ARM = 0.3
+
+
+def pyramid_wheels():
+    """Four VSCMGs in the classic pyramid: gimbal axis j (theta = 0, 90, 180, 270
+    deg) (cos th sin b, sin th sin b, cos b), spin axis at gimbal angle 0
+    (-sin th, cos th, 0); 5 kg, Iws 0.1, Ys 0.13, Yt 0.04, Yg 0.03 kg m^2."""
+    from ..model import WheelCluster
+    th = np.radians([0.0, 90.0, 180.0, 270.0])
+    g = np.stack([np.cos(th) * np.sin(BETA), np.sin(th) * np.sin(BETA), np.full(4, np.cos(BETA))], 1)
+    s = np.stack([-np.sin(th), np.cos(th), np.zeros(4)], 1)
+    pos = ARM * np.stack([np.cos(th), np.sin(th), np.zeros(4)], 1)
+    return WheelCluster(pos, g, s, np.full(4, 5.0), np.full(4, 0.03), np.full(4, 0.13), np.full(4, 0.04),
+                        np.full(4, 0.1), ("vscmg",) * 4)
+
+
+def demo_inputs() -> tuple[Path, Path]:
+    """(bus_hub_clamped.frd, slew.toml): the checkout's sample if present, else the
+    package data. (The free-free bus.frd would do for extraction, but its modes
+    about the centre of mass have L = S = 0: wheels on the mean axes do not excite
+    them, and the slew would show no flexibility.)"""
+    data = Path(str(resources.files("fe2flex.data"))) / "demo"
+    name = "bus_hub_clamped.frd"
+    source_tree = Path(__file__).resolve().parents[2] / "sample_meshes" / "calculix" / name
+    frd = source_tree if source_tree.exists() else data / name
+    scenario = data / "slew.toml"
+    for p in (frd, frd.with_suffix(".inp"), scenario):
+        if not p.exists():
+            raise Fe2flexError(f"demo input {p} is missing from the installation")
+    return frd, scenario
+
+
+def demo_model(frd: Path, damping_ratio: float = 0.005):
+    """The bus extracted about its centre of mass, with the VSCMG pyramid mounted."""
+    from ..extract import extract
+    model, _ = extract(frd, damping_ratio=damping_ratio)
+    return model.with_wheels(pyramid_wheels())
+
+
+@click.command("demo")
+@click.option("--out-dir", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+              show_default=True, help="where demo.h5, demo-states.h5 and demo.rrd go")
+@click.option("-q", "--quiet", is_flag=True, help="print nothing but errors")
+def command(out_dir: Path, quiet: bool):
+    """Extract the bundled CalculiX spacecraft, slew it with four VSCMGs, write the files."""
+    from ..h5.states import write_states
+    from ..simulation.report import format_report, run_report
+    from ..simulation.run import simulate
+    from ..simulation.scenario import load_scenario
+    from ..summary import format_summary
+    from ..viz.rerun_log import write_rrd
+    say = (lambda s: None) if quiet else click.echo
+    frd, scenario_file = demo_inputs()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    click.echo(f"extracting {frd} ...", err=True) if not quiet else None
+    model = demo_model(frd)
+    paths = out_dir / "demo.h5", out_dir / "demo-states.h5", out_dir / "demo.rrd"
+    model.save(paths[0])
+    say(format_summary(model))
+    sc = load_scenario(scenario_file)
+    click.echo(f"simulating {scenario_file.name} ({sc.duration:g} s) ...", err=True) if not quiet else None
+    traj = simulate(model, sc)
+    write_states(traj, paths[1], model_source=model.source, scenario=str(scenario_file))
+    write_rrd(traj, model, paths[2])
+    say(format_report(run_report(model, sc, traj)))
+    for p in paths:
+        say(f"wrote {p}")
+    say(f"open the recording with:  rerun {paths[2]}")

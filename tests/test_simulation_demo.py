@@ -1,0 +1,41 @@
+"""`fe2flex demo`: the whole chain on the bundled CalculiX spacecraft."""
+import h5py
+import numpy as np
+
+from fe2flex.cli.demo import command as demo_command, demo_inputs, pyramid_wheels
+from fe2flex.cli.main import cli
+
+from cli_helpers import run
+
+if "demo" not in cli.commands:   # until the lead registers it in cli/main.py
+    cli.add_command(demo_command)
+
+
+def test_pyramid_gimbal_axes_lean_54_74_deg_from_z_and_the_cluster_is_balanced():
+    w = pyramid_wheels()
+    np.testing.assert_allclose(np.degrees(np.arccos(w.gimbal_axis[:, 2])), 54.74, atol=1e-9)
+    np.testing.assert_allclose(w.spin_axis.sum(0), 0, atol=1e-15)
+    np.testing.assert_allclose(w.position.sum(0), 0, atol=1e-15)   # the wheels leave c0 at 0
+
+
+def test_demo_inputs_exist_in_the_package_data():
+    frd, scenario = demo_inputs()
+    assert frd.exists() and frd.with_suffix(".inp").exists() and scenario.exists()
+    from importlib import resources
+    data = resources.files("fe2flex.data") / "demo"
+    assert (data / frd.name).is_file() and (data / frd.with_suffix(".inp").name).is_file()
+
+
+def test_demo_writes_model_states_and_recording_and_passes_its_checks(tmp_path):
+    r = run("demo", "--out-dir", tmp_path)
+    assert r.exit_code == 0, r.output + r.stderr
+    for name in ("demo.h5", "demo-states.h5", "demo.rrd"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert "checks: all passed" in r.stdout and "rerun" in r.stdout
+    with h5py.File(tmp_path / "demo-states.h5") as f:
+        omega = f["state/omega"][:]
+        eps = f["state/eps"][:]
+    # a rest-to-rest slew (slew.toml): it turns, then comes back to rest
+    assert np.max(np.abs(omega[:, 2])) > 0.03
+    assert np.max(np.abs(omega[-1])) < 1e-5 * np.max(np.abs(omega))
+    assert np.max(np.abs(eps)) > 0                     # the appendages ring
