@@ -298,7 +298,7 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
     if fe_in.n_modes == 0:
         raise ReadError(f"{path}: no modes found")
     fe = to_si(fe_in, units)
-    warnings: list = []
+    warnings: list = list((fe.extra or {}).get("warnings", []))
     report = ExtractReport(source=str(path), units=units, n_modes_read=fe.n_modes, warnings=warnings)
 
     say("integrating", 0.2)

@@ -207,3 +207,24 @@ def test_c3d15_wedges_read_with_positive_volume_and_ccx_mass():
     # ccx's 9-point C3D15 mass rule (3 in-plane x 3 through) normalises its modes
     c = r.ccx_convention
     assert np.abs(c["modal_mass"] - np.eye(len(c["modal_mass"]))).max() < 2e-5
+
+
+def _frd_alone(tmp_path, job):
+    (tmp_path / f"{job}.frd").write_bytes((SAMPLES / f"{job}.frd").read_bytes())
+    return tmp_path / f"{job}.frd"
+
+
+def test_frd_without_deck_needs_deck_or_one_density(tmp_path):
+    with pytest.raises(ReadError) as e:
+        read(_frd_alone(tmp_path, "beam_hex20r_double"))
+    assert "give the .inp with --deck" in str(e.value) and "--density" in str(e.value)
+
+
+def test_frd_without_deck_uses_its_own_elements_with_a_warning(tmp_path):
+    from fe2flex.extract import extract
+    m, r = extract(_frd_alone(tmp_path, "beam_hex20r_double"), density=7850.0, origin="fe")
+    assert abs(m.mass - 78.5) < 1e-9 * 78.5          # 1.0 x 0.1 x 0.1 m of 7850 kg/m^3 (the deck's)
+    assert np.allclose(m.centre_of_mass, [0.5, 0.05, 0.05], atol=1e-12)
+    assert any("no deck" in w and "C3D20 vs C3D20R" in w for w in r.warnings)
+    with_deck, _ = extract(SAMPLES / "beam_hex20r_double.frd", origin="fe")
+    np.testing.assert_allclose(m.L, with_deck.L, atol=1e-9 * np.abs(with_deck.L).max())

@@ -7,7 +7,9 @@ Coordinates come from the deck where it has them (exact) rather than from an ASC
 .frd's six digits. Shells and beams need the .frd written with ``*NODE FILE,
 OUTPUT=2D`` so that it holds the displacements of the deck's own (mid-surface,
 axis) nodes. The .dat beside the .frd, if any, is attached as ``extra["dat"]``
-for the cross-check (see fe2flex.extract).
+for the cross-check (see fe2flex.extract). Without a deck (none beside the .frd,
+none given) the .frd's own elements are read with one density for all, and the
+FEModes carry a warning (extra["warnings"]) that the deck's knowledge is missing.
 """
 from __future__ import annotations
 
@@ -91,8 +93,11 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
                         f"with *NODE FILE U?")
     deck_path = Path(deck) if deck is not None else path.with_suffix(".inp")
     if deck is None and not deck_path.exists():
-        raise ReadError(f"{path}: no deck {deck_path.name} beside it; give the .inp with --deck "
-                        f"(densities, sections and element types come from it)")
+        if density is None or isinstance(density, dict) and set(density) != {ALL}:
+            raise ReadError(f"{path}: no deck {deck_path.name} beside it; give the .inp with --deck "
+                            f"(densities, sections and element types come from it), or one --density "
+                            f"for all elements to use the .frd's own")
+        return _read_without_deck(path, frd, _norm(density)[ALL], _norm(thickness), _norm(area))
     dk = read_deck(deck_path)
     rho_o, t_o, a_o = _norm(density), _norm(thickness), _norm(area)
     members = _memberships(dk)
@@ -150,34 +155,13 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
               for k, (c, d, i, s) in groups.items()]
 
     # mode shapes at the used nodes
-    N, n = len(frd.modes), len(used)
-    shapes = np.empty((N, n, 3))
+    n = len(used)
     ids = np.asarray(used)
-    for k, m in enumerate(frd.modes):
-        order = np.argsort(m.node_ids)
-        sid = m.node_ids[order]
-        pos = np.searchsorted(sid, ids)
-        pos = np.clip(pos, 0, len(sid) - 1)
-        bad = sid[pos] != ids
-        if bad.any():
-            node = int(ids[np.argmax(bad)])
-            if len(sid) < n:
-                raise ReadError(f"{path}: mode {m.number}: the DISP block has {len(sid)} nodes, the "
-                                f"mesh {n} (no displacement for node {node})")
-            hint = (" (shells and beams need *NODE FILE, OUTPUT=2D so that the .frd holds "
-                    "their own nodes)" if any(DECK_TYPES[t][0] in ("quad8", "quad4", "tri3", "tri6",
-                                                                    "line2", "line3")
-                                              for t, _ in dk.elements.values()) else "")
-            raise ReadError(f"{path}: mode {m.number}: no displacement for node {node}{hint}")
-        shapes[k] = m.disp[order][pos]
-        if not np.all(np.isfinite(shapes[k])):
-            node = int(ids[np.argmax(~np.isfinite(shapes[k]).all(axis=1))])
-            raise ReadError(f"{path}: mode {m.number}: non-finite displacement at node {node}")
-    eig = np.array([np.nan if m.eigenvalue is None else m.eigenvalue for m in frd.modes])
-    # 1PGK carries 7 digits, the 100CL frequency 6: use the eigenvalue where it is there
-    freq = np.array([m.frequency for m in frd.modes])
-    have = np.isfinite(eig)
-    freq[have] = np.sqrt(np.clip(eig[have], 0.0, None)) / (2 * np.pi)
+    hint = (" (shells and beams need *NODE FILE, OUTPUT=2D so that the .frd holds their own nodes)"
+            if any(DECK_TYPES[t][0] in ("quad8", "quad4", "tri3", "tri6", "line2", "line3")
+                   for t, _ in dk.elements.values()) else "")
+    shapes = _mode_shapes(path, frd, ids, hint)
+    freq, eig = _frequencies(frd)
 
     constrained = np.zeros((n, 3), dtype=bool)
     for node, dofs in dk.boundary.items():
@@ -189,12 +173,80 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
     dat_path = path.with_suffix(".dat")
     dat = read_dat(dat_path) if dat_path.exists() else None
     return FEModes(points=points, blocks=blocks, shapes=shapes, frequency=freq,
-                   eigenvalue=eig if have.all() else None,
+                   eigenvalue=eig,
                    mode_numbers=np.array([m.number for m in frd.modes]), source=str(path),
                    constrained=constrained,
                    extra={"dat": dat, "deck": str(deck_path), "node_ids": ids,
                           "elsets": dk.elsets, "mass_normalised": True, "frd_binary": frd.binary, "frd_double": frd.double,
                           "element_types": {eid: t for eid, (t, _) in dk.elements.items()}})
+
+
+def _mode_shapes(path, frd, ids: np.ndarray, hint: str = "") -> np.ndarray:
+    """(N, n, 3) displacements of the nodes ``ids`` in every DISP block of ``frd``."""
+    n = len(ids)
+    shapes = np.empty((len(frd.modes), n, 3))
+    for k, m in enumerate(frd.modes):
+        order = np.argsort(m.node_ids)
+        sid = m.node_ids[order]
+        pos = np.clip(np.searchsorted(sid, ids), 0, len(sid) - 1)
+        bad = sid[pos] != ids
+        if bad.any():
+            node = int(ids[np.argmax(bad)])
+            if len(sid) < n:
+                raise ReadError(f"{path}: mode {m.number}: the DISP block has {len(sid)} nodes, the "
+                                f"mesh {n} (no displacement for node {node})")
+            raise ReadError(f"{path}: mode {m.number}: no displacement for node {node}{hint}")
+        shapes[k] = m.disp[order][pos]
+        if not np.all(np.isfinite(shapes[k])):
+            node = int(ids[np.argmax(~np.isfinite(shapes[k]).all(axis=1))])
+            raise ReadError(f"{path}: mode {m.number}: non-finite displacement at node {node}")
+    return shapes
+
+
+def _frequencies(frd):
+    eig = np.array([np.nan if m.eigenvalue is None else m.eigenvalue for m in frd.modes])
+    # 1PGK carries 7 digits, the 100CL frequency 6: use the eigenvalue where it is there
+    freq = np.array([m.frequency for m in frd.modes])
+    have = np.isfinite(eig)
+    freq[have] = np.sqrt(np.clip(eig[have], 0.0, None)) / (2 * np.pi)
+    return freq, (eig if have.all() else None)
+
+
+def _read_without_deck(path, frd, rho, t_o, a_o) -> FEModes:
+    """The .frd's own nodes and elements with one density for all (no deck): what the
+    deck would say (C3D20 vs C3D20R, sections, *MASS, *BOUNDARY) is unknown."""
+    index = {int(n): i for i, n in enumerate(frd.node_ids)}
+    groups: dict = {}
+    for eid in sorted(frd.elements):
+        etype, nodes = frd.elements[eid]
+        kind = FRD_TYPES[etype][0]
+        conn = np.array([index[n] for n in nodes])
+        perm = FRD_TO_VTK.get(kind)
+        groups.setdefault(kind, ([], []))[0].append(conn if perm is None else conn[perm])
+        groups[kind][1].append(eid)
+    blocks = []
+    for kind, (conn, ids) in groups.items():
+        dens = rho
+        if kind in ("tri3", "tri6", "quad4", "quad8"):
+            if not t_o or ALL not in t_o:
+                raise ReadError(f"{path}: shell element {ids[0]} ({kind}) and no deck: give --thickness")
+            dens = rho * t_o[ALL]
+        elif kind in ("line2", "line3"):
+            if not a_o or ALL not in a_o:
+                raise ReadError(f"{path}: beam element {ids[0]} ({kind}) and no deck: give --area")
+            dens = rho * a_o[ALL]
+        blocks.append(CellBlock(kind, np.array(conn), np.full(len(ids), dens), np.array(ids)))
+    freq, eig = _frequencies(frd)
+    dat_path = path.with_suffix(".dat")
+    warn = (f"{path.name}: no deck, so the .frd's own elements with density {rho:g} for all: element "
+            f"types (C3D20 vs C3D20R), sections, point masses and constraints are unknown (solver rules "
+            f"and ccx's convention cannot be applied); give --deck for them")
+    return FEModes(points=frd.coords, blocks=blocks, shapes=_mode_shapes(path, frd, frd.node_ids),
+                   frequency=freq, eigenvalue=eig, mode_numbers=np.array([m.number for m in frd.modes]),
+                   source=str(path), extra={"dat": read_dat(dat_path) if dat_path.exists() else None,
+                                            "node_ids": frd.node_ids, "mass_normalised": True,
+                                            "frd_binary": frd.binary, "frd_double": frd.double,
+                                            "warnings": [warn]})
 
 
 def _register():
