@@ -8,11 +8,12 @@ phi are interpolated by the element shape functions, Q is the exact integral of
 the products of the interpolated fields whenever the quadrature integrates
 N_a N_b exactly (affine elements with the default rules, fe2flex/fem/elements.py).
 
-Cost and memory: one pass over the element chunks computes Y = Ms Z into an
-(n, 4 + 3N) array (about the size of the mode data), reading the mode shapes in
-place; a second pass over node chunks adds Z_I^T Y_I (one GEMM in pieces).
-Nothing of size (quadrature points x (4 + 3N)) is built, nor a node-major copy
-of the modes: the peak beyond the mode data is Y plus one chunk.
+Cost and memory: Q = sum over element chunks c of Z_c^T (Ms_c Z_c), Z_c the rows
+of the chunk's nodes, gathered once from the mode shapes in place. Elements are
+taken in order of their lowest node so that chunks overlap little; the product
+is one GEMM in pieces (only the blocks on and above the diagonal). Nothing of
+size (quadrature points x (4 + 3N)) is built, nor any array of the mode data's
+size: the memory beyond the input is one chunk (DEFAULT_CHUNK).
 
 Lumped masses with rotary inertia (vertex cells with ``inertia``, I in FE axes,
 kg m^2) and mode rotations ``fe.rotations`` theta_i (rad per unit eps): their
@@ -30,13 +31,14 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ReadError
-from .fem.geometry import element_mass_matrices
-from .fem.mass import apply_mass_modes
+from .fem.geometry import element_mass_split
+from .fem.mass import apply_mass, apply_mass_affine, fill_rows, number_chunk
 from .fem.mesh import FEModes
 from .model import FlexModel, skew
 
-#: element-node references (element pass) or nodes (product pass) handled at once
-DEFAULT_CHUNK = 1 << 16
+#: element-node references handled at once (bounds the chunk's memory: about
+#: 3 x 8 x (4 + 3N) bytes per reference for the gathered rows and their products)
+DEFAULT_CHUNK = 1 << 18
 
 _EPS = np.zeros((3, 3, 3))
 _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
@@ -99,6 +101,17 @@ def _position_columns(fe: FEModes, o: np.ndarray, A: np.ndarray) -> np.ndarray:
     return Zr
 
 
+def _upper_product(Z: np.ndarray, Y: np.ndarray, Q: np.ndarray, blocks: int = 4) -> None:
+    """Q += Z^T Y on the column blocks on and above the diagonal only: Z^T Ms Z is
+    symmetric, so (blocks + 1) / (2 blocks) of the GEMM suffices."""
+    m = Z.shape[1]
+    cut = [m * b // blocks for b in range(blocks + 1)]
+    for i in range(blocks):
+        a = slice(cut[i], cut[i + 1])
+        b = slice(cut[i], m)
+        Q[a, b] += Z[:, a].T @ Y[:, b]
+
+
 def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
                 chunk_nodes: int = DEFAULT_CHUNK) -> np.ndarray:
     """Q = Z^T Ms Z (4+3N, 4+3N) for the mesh and modes of ``fe`` about ``origin`` (3,) m
@@ -110,30 +123,38 @@ def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
     m = 4 + 3 * N
     Zr = _position_columns(fe, o, A)
     shapes = np.ascontiguousarray(fe.shapes)          # read in place, FE components
-    Y = np.zeros((n, m))                              # Ms Z, the one array of the data's size
-    touched = np.zeros(n, dtype=bool)
+    mark = np.full(n, -1, dtype=np.int64)             # scratch for number_chunk
+    Q = np.zeros((m, m))
+    Zbuf = Ybuf = np.empty((0, m))
     for block in fe.blocks:
         conn = block.connectivity
         if conn.size and (conn.min() < 0 or conn.max() >= n):
             raise ReadError(f"{fe.source}: {block.kind} connectivity refers to node index "
                             f"{int(conn.max() if conn.max() >= n else conn.min())}, mesh has {n} points")
+        # elements in order of their lowest node, so that a chunk's elements share
+        # nodes and the node sets of successive chunks barely overlap
+        order = np.argsort(conn.min(axis=1), kind="stable") if conn.size else np.zeros(0, dtype=int)
         step = max(1, chunk_nodes // conn.shape[1])
         for s in range(0, conn.shape[0], step):
-            c = conn[s:s + step]
-            Me = element_mass_matrices(block.kind, fe.points[c], block.density[s:s + step],
-                                       block.ids[s:s + step])
-            apply_mass_modes(c, Me, Zr, shapes, Y)
-            touched[c.reshape(-1)] = True
-    Q = np.zeros((m, m))
-    Zc = np.empty((min(n, chunk_nodes), m))
-    for s in range(0, n, chunk_nodes):
-        e = min(n, s + chunk_nodes)
-        if not touched[s:e].any():
-            continue
-        k = e - s
-        Zc[:k, :4] = Zr[s:e]
-        Zc[:k, 4:].reshape(k, N, 3)[...] = shapes[:, s:e, :].transpose(1, 0, 2)
-        Q += Zc[:k].T @ Y[s:e]
+            sel = order[s:s + step]
+            c = conn[sel]
+            affine, scale, Mref, Me = element_mass_split(block.kind, fe.points[c], block.density[sel],
+                                                         block.ids[sel])
+            # the chunk's nodes gathered once, node-major: Z_c; then Y_c = Ms_c Z_c and
+            # Q += Z_c^T Y_c, since Q = sum over chunks of Z^T Ms_c Z
+            U, local = number_chunk(c, mark)
+            k = len(U)
+            if k > len(Zbuf):        # grown, not reallocated per chunk: fresh pages are slow
+                Zbuf, Ybuf = np.empty((int(1.25 * k), m)), np.empty((int(1.25 * k), m))
+            Zc, Yc = Zbuf[:k], Ybuf[:k]
+            fill_rows(U, Zr, shapes, Zc)
+            Yc[...] = 0.0
+            if affine.any():
+                apply_mass_affine(local[affine], scale, Mref, Zc, Yc)
+            if not affine.all():
+                apply_mass(local[~affine], Me, Zc, Yc)
+            _upper_product(Zc, Yc, Q)
+    Q = np.triu(Q) + np.triu(Q, 1).T
     # phi columns were in FE components: rotate them into body axes (phi_b = A phi)
     Qb = Q.copy()
     Qb[:4, 4:] = np.einsum("rkd,bd->rkb", Q[:4, 4:].reshape(4, N, 3), A).reshape(4, 3 * N)

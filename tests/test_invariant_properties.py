@@ -33,6 +33,8 @@ def _random_fe(seed, kinds, n_modes, scale=None):
         B = _rotation(rng)[:, :max(d, 1)] @ (np.diag(rng.uniform(0.5, 1.5, max(d, 1)))
                                              + np.triu(rng.uniform(-0.3, 0.3, (max(d, 1),) * 2), 1))
         X = rng.normal(size=3) + (el.nodes @ B[:, :d].T if d else np.zeros((1, 3)))
+        if d and rng.random() < 0.5:          # half the cells curved: not affine
+            X = X + 0.03 * rng.normal(size=X.shape)
         inertia = None
         if kind == "vertex":
             Q = _rotation(rng)

@@ -16,7 +16,8 @@ import sympy
 from fe2flex.errors import ReadError
 from fe2flex.fem import quadrature as qr
 from fe2flex.fem.elements import ELEMENTS
-from fe2flex.fem.mass import apply_mass, apply_mass_modes, apply_mass_scipy
+from fe2flex.fem.mass import apply_mass, apply_mass_affine, apply_mass_scipy, fill_rows, number_chunk
+from fe2flex.fem.geometry import element_mass_matrices, element_mass_split
 from fe2flex.fem.mesh import CELL_KINDS, CellBlock, FEModes
 from fe2flex.fem.structured import structured_mesh
 from fe2flex.invariants import gram_matrix, integrate
@@ -328,16 +329,44 @@ def test_numba_mass_kernel_equals_assembled_sparse_product():
     assert np.allclose(Y1, Y2, rtol=1e-13, atol=1e-13)
 
 
-def test_mode_layout_mass_kernel_equals_assembled_sparse_product():
+def test_affine_batched_mass_kernel_equals_assembled_sparse_product():
     rng = np.random.default_rng(2)
-    conn = rng.integers(0, 60, (40, 10))
-    Me = rng.random((40, 10, 10))
-    Zr, shapes = rng.random((60, 4)), rng.random((5, 60, 3))
-    Y1 = np.zeros((60, 19))
-    apply_mass_modes(conn, Me, Zr, shapes, Y1)
-    Y2 = np.zeros((60, 19))
-    apply_mass_scipy(conn, Me, np.concatenate([Zr, shapes.transpose(1, 0, 2).reshape(60, 15)], axis=1), Y2)
+    conn = rng.integers(0, 60, (45, 10))            # 45: not a multiple of the batch of 32
+    scale, Mref = rng.random(45), rng.random((10, 10))
+    Z = rng.random((60, 19))
+    Y1, Y2 = np.zeros_like(Z), np.zeros_like(Z)
+    apply_mass_affine(conn, scale, Mref, Z, Y1)
+    apply_mass_scipy(conn, scale[:, None, None] * Mref, Z, Y2)
     assert np.allclose(Y1, Y2, rtol=1e-13, atol=1e-13)
+
+
+def test_chunk_rows_are_gathered_from_the_mode_layout():
+    rng = np.random.default_rng(3)
+    conn = rng.integers(0, 30, (8, 4))
+    Zr, shapes = rng.random((30, 4)), rng.random((5, 30, 3))
+    mark = np.full(30, -1, dtype=np.int64)
+    U, local = number_chunk(conn, mark)
+    assert np.array_equal(U[local], conn) and len(set(U)) == len(U) and (mark == -1).all()
+    Z = np.empty((len(U), 19))
+    fill_rows(U, Zr, shapes, Z)
+    assert np.array_equal(Z, np.concatenate([Zr[U], shapes[:, U].transpose(1, 0, 2).reshape(len(U), 15)], 1))
+
+
+def test_gram_matrix_equals_the_assembled_reference_on_a_partly_curved_mesh():
+    pts, conn = structured_mesh("hex20", [4, 1, 1], [1.0, 0.5, 0.4])
+    rng = np.random.default_rng(4)
+    pts = pts.copy()
+    pts[conn[0, 8]] += [0.0, 0.05, 0.02]            # a mid-node of cell 0 off its edge: cell 0 curved
+    affine = element_mass_split("hex20", pts[conn], np.ones(4), np.arange(4))[0]
+    assert affine.tolist() == [False, True, True, True]
+    shapes = rng.normal(size=(2, len(pts), 3))
+    fe = _fe(pts, [CellBlock("hex20", conn, 3.0)], shapes)
+    Me = element_mass_matrices("hex20", pts[conn], np.full(len(conn), 3.0), np.arange(len(conn)))
+    Z = np.concatenate([np.ones((len(pts), 1)), pts, shapes.transpose(1, 0, 2).reshape(len(pts), 6)], axis=1)
+    Y = np.zeros_like(Z)
+    apply_mass_scipy(conn, Me, Z, Y)
+    Q = gram_matrix(fe)
+    assert np.allclose(Q, Z.T @ Y, rtol=1e-12, atol=1e-13 * np.abs(Q).max())
 
 
 def test_gram_matrix_does_not_depend_on_chunk_size():

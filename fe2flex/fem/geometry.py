@@ -26,9 +26,11 @@ DEGENERATE_TOL = 1e-12
 
 
 def _det3(J: np.ndarray) -> np.ndarray:
-    return (J[..., 0, 0] * (J[..., 1, 1] * J[..., 2, 2] - J[..., 1, 2] * J[..., 2, 1])
-            - J[..., 0, 1] * (J[..., 1, 0] * J[..., 2, 2] - J[..., 1, 2] * J[..., 2, 0])
-            + J[..., 0, 2] * (J[..., 1, 0] * J[..., 2, 1] - J[..., 1, 1] * J[..., 2, 0]))
+    """det of J laid out (ne, 3, q, 3): J[:, i, :, d] = dx_i / dxi_d, returns (ne, q)."""
+    j = [[np.ascontiguousarray(J[:, i, :, d]) for d in range(3)] for i in range(3)]
+    return (j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
+            - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
+            + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]))
 
 
 def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray, dN=None) -> np.ndarray:
@@ -38,11 +40,11 @@ def jacobian_measure(element: Element, X: np.ndarray, points: np.ndarray, dN=Non
     if dN is None:
         _, dN = element.shape(points)                 # (q, nn, dim)
     q, nn, d = dN.shape
-    # (ne, 3, nn) @ (nn, q d): one GEMM, J[e, q, i, d] = dx_i / dxi_d
+    # (ne, 3, nn) @ (nn, q d): one GEMM, J[e, i, q, d] = dx_i / dxi_d
     J = (X.transpose(0, 2, 1) @ dN.transpose(1, 0, 2).reshape(nn, q * d)).reshape(-1, 3, q, d)
-    J = J.transpose(0, 2, 1, 3)
     if element.dim == 3:
         return _det3(J)
+    J = J.transpose(0, 2, 1, 3)                       # (ne, q, 3, d)
     if element.dim == 2:
         return np.linalg.norm(np.cross(J[..., 0], J[..., 1]), axis=-1)
     return np.linalg.norm(J[..., 0], axis=-1)
@@ -121,3 +123,24 @@ def element_mass_matrices(kind: str, X: np.ndarray, density: np.ndarray, ids: np
         N, _ = ELEMENTS[kind].shape(rule[0])
         NN = (N[:, :, None] * N[:, None, :]).reshape(len(rule[1]), nn * nn)
     return (dx @ NN).reshape(-1, nn, nn)
+
+
+#: relative spread of density * det J over an element's quadrature points below
+#: which its mass matrix is taken as scale * Mref (round-off for affine elements)
+AFFINE_TOL = 1e-12
+
+
+def element_mass_split(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray):
+    """Element mass matrices in two parts, for speed: (affine (ne,) bool, scale
+    (n_affine,) kg per reference unit, Mref (nn, nn) = sum_q w_q N_a N_b, Me (ne -
+    n_affine, nn, nn) kg of the others). An element is affine when density |det J|
+    is constant over its quadrature points to AFFINE_TOL; its Me is scale Mref."""
+    nn = ELEMENTS[kind].n_nodes
+    _, w, _, _, NN = _tables(kind)
+    dx = weighted_measure(kind, X, density, ids)
+    wd = dx / w
+    s = wd.mean(axis=1)
+    affine = np.abs(wd - s[:, None]).max(axis=1) <= AFFINE_TOL * np.abs(s)
+    Mref = (w @ NN).reshape(nn, nn)
+    Me = (dx[~affine] @ NN).reshape(-1, nn, nn)
+    return affine, s[affine], Mref, Me
