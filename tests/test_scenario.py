@@ -226,3 +226,8 @@ def test_schema_is_valid_json_schema_free_of_unknown_sections():
 def test_parse_scenario_accepts_a_dict():
     sc = parse_scenario({"simulation": {"duration": 2.0}, "initial": {"omega": [0.0, 0.1, 0]}})
     assert sc.duration == 2.0 and sc.initial["omega"][1] == 0.1
+
+
+def test_prose_document_holds_the_key_tables_generated_from_the_schema():
+    from fe2flex.simulation.scenario import key_tables
+    assert key_tables() in schema_text("scenario.md")

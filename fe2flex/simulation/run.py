@@ -1,5 +1,4 @@
-"""The run loop: a scenario on a model, integrated with scipy's solve_ivp (or the
-compiled DOP853 loop), into a Trajectory with the motor torques, energy, work and
+"""The run loop: a scenario on a model, integrated with scipy's solve_ivp, into a Trajectory with the motor torques, energy, work and
 momenta at every output sample (MODEL.md section 6).
 
 The integration restarts at every time an input profile jumps or kinks (step
@@ -59,12 +58,7 @@ def _integrate(fun, y0, times, breaks, scenario, method):
         seg = fun if b == scenario.duration else (lambda t, y, _b=b_left: fun(t if t < _b else _b, y))
         sel = np.nonzero((times > a) & (times <= b))[0]
         te = np.concatenate([times[sel], [b]]) if (not sel.size or times[sel[-1]] < b) else times[sel]
-        if method == "DOP853-compiled":
-            from .compiled import solve_dop853
-            sol = solve_dop853(seg, (a, b), y, te, rtol=scenario.rtol, atol=scenario.atol)
-        else:
-            sol = solve_ivp(seg, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol,
-                            atol=scenario.atol)
+        sol = solve_ivp(seg, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol, atol=scenario.atol)
         nfev += int(sol.nfev)
         if not sol.success:
             raise SimulationError(f"integration failed at t = {sol.t[-1] if sol.t.size else a:.6g} s: "

@@ -371,3 +371,21 @@ def scenario_from_text(text: str, source: str = "<string>") -> Scenario:
 def default_scenario() -> Scenario:
     """Every default of the schema: a 10 s free drift from rest."""
     return parse_scenario({}, source="<default: free drift from rest>")
+
+
+def key_tables() -> str:
+    """The key tables of schemas/scenario.md, generated from the schema (a test
+    checks the document holds exactly this text, so the two cannot drift apart)."""
+    raw = json.loads(_schema_text())
+    out = []
+    for s in raw["sections"]:
+        head = f"[[{s['name']}]]" if s["kind"] == "array_of_tables" else f"[{s['name']}]"
+        out += [f"### `{head}`", "", s["description"], "",
+                "| key | type | length | units | default | meaning |", "|---|---|---|---|---|---|"]
+        for k in s["keys"]:
+            length = str(k["shape"][0]) if k["shape"] else "scalar"
+            t = k["type"] + (f" ({' / '.join(k['enum'])})" if "enum" in k else "")
+            d = "-" if "default" not in k else ("1000 rtol" if k["default"] is None else json.dumps(k["default"]))
+            out.append(f"| `{k['name']}` | {t} | {length} | {k['units']} | {d} | {k['description']} |")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
