@@ -121,3 +121,13 @@ def test_bad_study_lists_are_one_line_errors(model_file, tmp_path):
 def test_missing_files_are_one_line_errors(model_file, tmp_path):
     assert_one_line_error(run("simulate", tmp_path / "nope.h5"))
     assert_one_line_error(run("simulate", model_file, "-s", tmp_path / "nope.toml"), "nope.toml")
+
+
+def test_external_torque_makes_the_momentum_checks_not_apply(model_file, tmp_path):
+    sc = write(tmp_path, SCENARIO + '[[input]]\nload = "torque"\ndirection = [0, 0, 1]\nvalue = 0.5\n')
+    rp = tmp_path / "r.json"
+    r = run("simulate", model_file, "-s", sc, "--check", "--report", rp)
+    assert r.exit_code == 0, r.stdout
+    checks = {c["name"]: c for c in json.loads(rp.read_text())["checks"]}
+    assert checks["angular_momentum"]["applies"] is False and checks["angular_momentum"]["drift"] > 1e-3
+    assert checks["energy"]["applies"] is True and checks["energy"]["passed"] is True

@@ -75,12 +75,17 @@ def momentum_scales(traj, model) -> tuple[float, float]:
     return P, H
 
 
-def conservation_checks(traj, model, momentum_threshold: float, energy_threshold: float) -> list[Check]:
-    """The drifts of H, P and E - E0 - W over ``traj`` (see the module docstring)."""
+def conservation_checks(traj, model, momentum_threshold: float, energy_threshold: float,
+                        external_loads: bool = False) -> list[Check]:
+    """The drifts of H, P and E - E0 - W over ``traj`` (see the module docstring).
+    ``external_loads``: the run had an external force or torque, so H and P are
+    not conserved (their checks do not apply; modal forces leave them alone)."""
     P_scale, H_scale = momentum_scales(traj, model)
     # what the hypothesis conserves (fe2flex.dynamics.hypotheses: holding O takes
     # away P; the linearised models keep at most E): the rest is reported, not judged
     applies = hypothesis(traj.hypotheses).conserves
+    if external_loads:
+        applies = tuple(a for a in applies if a == "energy")
     out = []
     for name, label, X, scale, units in (
             ("angular_momentum", "H", traj.angular_momentum, H_scale, "N m s"),

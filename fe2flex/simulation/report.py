@@ -11,7 +11,8 @@ def run_report(model, scenario, traj) -> dict:
     """The figures of one run: model sizes, scenario, the three conservation
     checks (drift, threshold, pass), the linear-range check, cost, warnings."""
     sc = scenario.fitted(model)
-    checks = conservation_checks(traj, model, sc.check_momentum, sc.check_energy)
+    loaded = any(i.load in ("force", "torque") for i in sc.inputs)
+    checks = conservation_checks(traj, model, sc.check_momentum, sc.check_energy, external_loads=loaded)
     lin = linear_range(traj, model, sc.linear_range)
     warnings = []
     if lin is not None and lin.exceeded:
@@ -38,7 +39,7 @@ def run_report(model, scenario, traj) -> dict:
 
 def _verdict(c: dict) -> str:
     if not c["applies"]:
-        return "n/a (not conserved by this model)"
+        return "n/a (not conserved in this run)"
     return "PASS" if c["passed"] else "FAIL"
 
 
