@@ -18,12 +18,20 @@ def test_pyramid_gimbal_axes_lean_54_74_deg_from_z_and_the_cluster_is_balanced()
     np.testing.assert_allclose(w.position.sum(0), 0, atol=1e-15)   # the wheels leave c0 at 0
 
 
-def test_demo_inputs_exist_in_the_package_data():
+def test_demo_inputs_are_installed_as_package_data():
     frd, scenario = demo_inputs()
     assert frd.exists() and frd.with_suffix(".inp").exists() and scenario.exists()
-    from importlib import resources
-    data = resources.files("fe2flex.data") / "demo"
-    assert (data / frd.name).is_file() and (data / frd.with_suffix(".inp").name).is_file()
+    # a pip install takes the sample from sample_meshes/calculix as fe2flex.samples
+    import tomllib
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    tool = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert tool["package-dir"]["fe2flex.samples"] == "sample_meshes/calculix"
+    installed = tool["package-data"]["fe2flex.samples"]
+    for suffix in (".frd", ".inp"):
+        assert frd.with_suffix(suffix).name in installed
+        assert (root / "sample_meshes" / "calculix" / frd.with_suffix(suffix).name).is_file()
+    assert "demo/*" in tool["package-data"]["fe2flex.data"]
 
 
 def test_demo_writes_model_states_and_recording_and_passes_its_checks(tmp_path):

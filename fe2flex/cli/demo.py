@@ -8,7 +8,8 @@ demo-states.h5 (the time histories) and demo.rrd (open with `rerun demo.rrd`),
 then prints the model and run summaries.
 
 The sample is taken from the source tree's sample_meshes/calculix/ when fe2flex
-runs from a checkout, else from the copy installed as package data (fe2flex.data).
+runs from a checkout, else from the installed package data (fe2flex.samples, which
+pyproject.toml maps to sample_meshes/calculix).
 """
 from __future__ import annotations
 
@@ -44,11 +45,13 @@ def demo_inputs() -> tuple[Path, Path]:
     package data. (The free-free bus.frd would do for extraction, but its modes
     about the centre of mass have L = S = 0: wheels on the mean axes do not excite
     them, and the slew would show no flexibility.)"""
-    data = Path(str(resources.files("fe2flex.data"))) / "demo"
     name = "bus_hub_clamped.frd"
     source_tree = Path(__file__).resolve().parents[2] / "sample_meshes" / "calculix" / name
-    frd = source_tree if source_tree.exists() else data / name
-    scenario = data / "slew.toml"
+    if source_tree.exists():
+        frd = source_tree
+    else:  # installed: sample_meshes/calculix is the package fe2flex.samples (pyproject.toml)
+        frd = Path(str(resources.files("fe2flex.samples").joinpath(name)))
+    scenario = Path(str(resources.files("fe2flex.data").joinpath("demo", "slew.toml")))
     for p in (frd, frd.with_suffix(".inp"), scenario):
         if not p.exists():
             raise Fe2flexError(f"demo input {p} is missing from the installation")

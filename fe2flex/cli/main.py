@@ -38,8 +38,8 @@ def cli():
 
 
 def _register():
-    from . import build, extract, inspect_cmd, validate
-    for mod in (build, extract, inspect_cmd, validate):
+    from . import build, demo, extract, inspect_cmd, simulate, validate
+    for mod in (build, demo, extract, inspect_cmd, simulate, validate):
         cli.add_command(mod.command)
 
 
