@@ -36,9 +36,12 @@ from .fem.mass import apply_mass, apply_mass_affine, fill_rows, number_chunk
 from .fem.mesh import FEModes
 from .model import FlexModel, skew
 
-#: element-node references handled at once (bounds the chunk's memory: about
-#: 3 x 8 x (4 + 3N) bytes per reference for the gathered rows and their products)
-DEFAULT_CHUNK = 1 << 18
+#: element-node references handled at once when chunk_nodes is None: an eighth of
+#: the mesh's, within these bounds (a chunk's memory is about 2 x 8 x (4 + 3N) bytes
+#: per distinct node for the gathered rows and their products; bigger chunks
+#: overlap less, so the GEMM over their rows does less repeated work)
+CHUNK_BOUNDS = (1 << 16, 1 << 20)
+DEFAULT_CHUNK = None
 
 _EPS = np.zeros((3, 3, 3))
 _EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
@@ -113,7 +116,7 @@ def _upper_product(Z: np.ndarray, Y: np.ndarray, Q: np.ndarray, blocks: int = 4)
 
 
 def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
-                chunk_nodes: int = DEFAULT_CHUNK) -> np.ndarray:
+                chunk_nodes: int | None = DEFAULT_CHUNK) -> np.ndarray:
     """Q = Z^T Ms Z (4+3N, 4+3N) for the mesh and modes of ``fe`` about ``origin`` (3,) m
     in body axes ``axes`` (3,3); see the module docstring for the layout. Units: kg
     times the product of the two columns' units. Raises ReadError on a degenerate or
@@ -124,6 +127,9 @@ def gram_matrix(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
     Zr = _position_columns(fe, o, A)
     shapes = np.ascontiguousarray(fe.shapes)          # read in place, FE components
     mark = np.full(n, -1, dtype=np.int64)             # scratch for number_chunk
+    if chunk_nodes is None:
+        refs = sum(b.connectivity.size for b in fe.blocks)
+        chunk_nodes = int(np.clip(refs // 8, *CHUNK_BOUNDS))
     Q = np.zeros((m, m))
     Zbuf = Ybuf = np.empty((0, m))
     for block in fe.blocks:
@@ -202,7 +208,7 @@ def _add_rotary_inertia(fe: FEModes, d: dict, o: np.ndarray, A: np.ndarray) -> N
 
 
 def integrate(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3),
-              chunk_nodes: int = DEFAULT_CHUNK) -> Invariants:
+              chunk_nodes: int | None = DEFAULT_CHUNK) -> Invariants:
     """The invariants of the structure in ``fe`` about ``origin`` (3,) m (FE
     coordinates) in body axes ``axes`` (3,3), rows = body axes in FE coordinates."""
     o, A = _check_frame(origin, axes)
@@ -239,7 +245,7 @@ def largest_off_diagonal(m) -> float:
 
 
 def model_from_fe(fe: FEModes, origin=(0.0, 0.0, 0.0), axes=np.eye(3), damping_ratio=0.0,
-                  chunk_nodes: int = DEFAULT_CHUNK) -> FlexModel:
+                  chunk_nodes: int | None = DEFAULT_CHUNK) -> FlexModel:
     """A FlexModel (no wheels) of the structure in ``fe`` about ``origin`` in ``axes``,
     with modal stiffness and damping from fe.frequency and ``damping_ratio``
     (modal_stiffness_damping). Raises ReadError for a mode with no modal mass."""

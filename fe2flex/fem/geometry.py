@@ -27,7 +27,7 @@ DEGENERATE_TOL = 1e-12
 
 def _det3(J: np.ndarray) -> np.ndarray:
     """det of J laid out (ne, 3, q, 3): J[:, i, :, d] = dx_i / dxi_d, returns (ne, q)."""
-    j = [[np.ascontiguousarray(J[:, i, :, d]) for d in range(3)] for i in range(3)]
+    j = [[J[:, i, :, d] for d in range(3)] for i in range(3)]
     return (j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
             - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
             + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]))
@@ -125,22 +125,58 @@ def element_mass_matrices(kind: str, X: np.ndarray, density: np.ndarray, ids: np
     return (dx @ NN).reshape(-1, nn, nn)
 
 
-#: relative spread of density * det J over an element's quadrature points below
-#: which its mass matrix is taken as scale * Mref (round-off for affine elements)
+#: an element is affine when its nodes are an affine image of the reference nodes
+#: to this fraction of its size (round-off for straight-sided elements)
 AFFINE_TOL = 1e-12
+
+
+@lru_cache(maxsize=None)
+def _affine_fit(kind: str):
+    """P = [1, xi_a] (nn, d+1) of the reference nodes and its pseudo-inverse (d+1, nn)."""
+    P = np.concatenate([np.ones((ELEMENTS[kind].n_nodes, 1)), ELEMENTS[kind].nodes], axis=1)
+    return P, np.linalg.pinv(P)
+
+
+def _affine_measure(kind: str, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(affine (ne,) bool, |det J| (ne,)) from a least-squares affine fit X ~ b + B xi of the nodes."""
+    d = ELEMENTS[kind].dim
+    P, Pinv = _affine_fit(kind)
+    C = Pinv @ X                                      # (ne, d+1, 3): b, then the rows of B^T
+    h = np.ptp(X, axis=1).max(axis=1)
+    fit = np.abs(X - P @ C).max(axis=(1, 2)) <= AFFINE_TOL * h
+    T = C[:, 1:, :]                                   # (ne, d, 3) tangents dx/dxi_k
+    if d == 3:
+        meas = np.einsum("ei,ei->e", T[:, 0], np.cross(T[:, 1], T[:, 2]))
+    elif d == 2:
+        meas = np.linalg.norm(np.cross(T[:, 0], T[:, 1]), axis=1)
+    else:
+        meas = np.linalg.norm(T[:, 0], axis=1)
+    return fit & (meas > DEGENERATE_TOL * h ** d), meas
 
 
 def element_mass_split(kind: str, X: np.ndarray, density: np.ndarray, ids: np.ndarray):
     """Element mass matrices in two parts, for speed: (affine (ne,) bool, scale
     (n_affine,) kg per reference unit, Mref (nn, nn) = sum_q w_q N_a N_b, Me (ne -
-    n_affine, nn, nn) kg of the others). An element is affine when density |det J|
-    is constant over its quadrature points to AFFINE_TOL; its Me is scale Mref."""
+    n_affine, nn, nn) kg of the others). Affine elements (nodes an affine image of
+    the reference nodes to AFFINE_TOL, positive measure, valid density) have
+    constant det J and Me = density |det J| Mref, with no per-point Jacobians; the
+    others go through weighted_measure and its checks. Pyramids are never affine
+    here: in collapsed coordinates their det J carries (1 - w)^2."""
     nn = ELEMENTS[kind].n_nodes
     _, w, _, _, NN = _tables(kind)
-    dx = weighted_measure(kind, X, density, ids)
-    wd = dx / w
-    s = wd.mean(axis=1)
-    affine = np.abs(wd - s[:, None]).max(axis=1) <= AFFINE_TOL * np.abs(s)
     Mref = (w @ NN).reshape(nn, nn)
-    Me = (dx[~affine] @ NN).reshape(-1, nn, nn)
-    return affine, s[affine], Mref, Me
+    density = np.asarray(density, dtype=float)
+    if ELEMENTS[kind].dim == 0 or kind == "pyramid5":
+        affine = np.zeros(len(density), dtype=bool)
+        meas = np.ones(len(density))
+        if ELEMENTS[kind].dim == 0:
+            affine = np.isfinite(density) & (density >= 0)
+    else:
+        affine, meas = _affine_measure(kind, X)
+        affine &= np.isfinite(density) & (density >= 0)
+    rest = ~affine
+    Me = np.zeros((0, nn, nn))
+    if rest.any():
+        dx = weighted_measure(kind, X[rest], density[rest], np.asarray(ids)[rest])
+        Me = (dx @ NN).reshape(-1, nn, nn)
+    return affine, density[affine] * meas[affine], Mref, Me
