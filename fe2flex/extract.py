@@ -250,13 +250,25 @@ def _rigid_modes(fe: FEModes, fit, warnings: list) -> np.ndarray:
     return rigid
 
 
+#: bulk density (total mass over the bounding box's volume) of any real structure,
+#: kg/m^3: a sparse spacecraft with a 10 m boom is ~1, a solid steel block 7850.
+#: An mm-t-s deck read as SI lands near 1e-9, an SI deck read as mm-t-s near 1e12.
+BULK_DENSITY_RANGE = (1e-3, 1e5)
+
+
 def _plausibility(mass: float, units: str, fe: FEModes, warnings: list) -> None:
-    if units == "SI" and mass < 1e-3:
-        warnings.append(f"total mass {mass:.3g} kg looks implausible for SI input "
-                        f"(an mm-t-s deck? then use --units mm-t-s)")
-    if units == "mm-t-s" and mass > 1e7:
-        warnings.append(f"total mass {mass:.3g} kg looks implausible for mm-t-s input "
-                        f"(an SI deck? then use --units SI)")
+    ext = np.ptp(fe.points, axis=0) if len(fe.points) else np.zeros(3)
+    # planar or linear meshes have a zero extent: floor each at 1e-3 of the largest
+    ext = np.maximum(ext, 1e-3 * float(ext.max(initial=0.0)))
+    volume = float(np.prod(ext))
+    if volume > 0 and mass > 0:
+        bulk = mass / volume
+        lo, hi = BULK_DENSITY_RANGE
+        other = "mm-t-s" if units == "SI" else "SI"
+        if not lo <= bulk <= hi:
+            warnings.append(f"total mass {mass:.3g} kg in a {ext[0]:.3g} x {ext[1]:.3g} x {ext[2]:.3g} m box "
+                            f"(bulk density {bulk:.3g} kg/m^3) looks implausible for {units} input "
+                            f"(a deck in {other}? then use --units {other})")
     for b in fe.blocks:
         if b.dimension == 3 and b.density.size:
             rho = float(np.median(b.density))

@@ -85,3 +85,14 @@ def test_meshio_options_on_a_frd_exit_non_zero_with_one_line(tmp_path):
                                  "--frequencies", "1,2"])
     assert r.exit_code == EXIT_ERROR and "--frequencies: not an option for" in r.output
     assert len(r.output.strip().splitlines()) == 1
+
+
+def test_an_mm_t_s_deck_read_as_si_is_warned_about(tmp_path):
+    # panel_s8r is in mm-t-s: read as SI its 1.296 kg become 1.3e-3 kg spread over a
+    # 600 m x 400 m box, a bulk density of about 1e-8 kg/m^3 no structure has
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "panel_s8r.frd"), "-o", str(tmp_path / "p.h5")])
+    assert r.exit_code == 0, r.output
+    assert "looks implausible for SI input" in r.output and "--units mm-t-s" in r.output
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "panel_s8r.frd"), "-o", str(tmp_path / "p.h5"),
+                                 "--units", "mm-t-s"])
+    assert r.exit_code == 0 and "implausible" not in r.output
