@@ -13,7 +13,8 @@ of the chunk's nodes, gathered once from the mode shapes in place. Elements are
 taken in order of their lowest node so that chunks overlap little; the product
 is one GEMM in pieces (only the blocks on and above the diagonal). Nothing of
 size (quadrature points x (4 + 3N)) is built, nor any array of the mode data's
-size: the memory beyond the input is one chunk (DEFAULT_CHUNK).
+size: the memory beyond the input is one chunk (CHUNK_BOUNDS; ``chunk_nodes``
+sets the element-node references per chunk).
 
 Lumped masses with rotary inertia (vertex cells with ``inertia``, I in FE axes,
 kg m^2) and mode rotations ``fe.rotations`` theta_i (rad per unit eps): their
