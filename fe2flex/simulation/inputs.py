@@ -5,8 +5,13 @@ A wheel axis no input drives keeps the drive its kind implies
 (fe2flex.dynamics.inputs.DEFAULT_MODES, schemas/scenario.md): a VSCMG's gimbal and
 spin take zero motor torque; a reaction wheel's gimbal and a CMG's spin are held at
 zero acceleration.
+
+``encode_inputs`` gives the same inputs as arrays for the compiled integrator loop
+(fe2flex.simulation.compiled), which evaluates them without calling back into Python.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -76,3 +81,55 @@ def make_loads(scenario, model) -> Loads | None:
     if not (force or torque or modal):
         return None
     return Loads(_LoadInputs(model.n_modes, force, torque, modal))
+
+
+@dataclass(frozen=True)
+class EncodedInputs:
+    """A fitted scenario's inputs as numbers (compiled.input_vector evaluates them).
+
+    Profiles p = 0..P-1: kind (P,) int64, the codes of profiles.py; start (P,)
+    int64 and count (P,) int64, where its parameters() sit in ``params`` (float64).
+    Terms m = 0..M-1, in scenario order: u[slot[m]] += weight[m] * profile[prof[m]](t),
+    u = [gimbal values (K), spin values (K), f (3) N, g (3) N m, Q (N)] as the
+    dynamics kernel takes it (fe2flex.dynamics.Dynamics.compiled_rhs), size = len(u).
+    The sums run in the order of _WheelInputs and _LoadInputs, so u is bit for bit
+    what make_drive and make_loads give."""
+
+    kind: np.ndarray
+    start: np.ndarray
+    count: np.ndarray
+    params: np.ndarray
+    prof: np.ndarray
+    slot: np.ndarray
+    weight: np.ndarray
+    size: int
+
+    def arrays(self) -> tuple:
+        """The arrays in the order compiled.input_vector takes them."""
+        return self.kind, self.start, self.count, self.params, self.prof, self.slot, self.weight
+
+
+def encode_inputs(scenario, model) -> EncodedInputs:
+    """The EncodedInputs of a fitted scenario on ``model`` (FlexModel)."""
+    K, N = model.n_wheels, model.n_modes
+    kind, start, count, params = [], [], [], []
+    terms = []                      # (slot, profile index, weight)
+    for i in scenario.inputs:
+        p = len(kind)
+        values = i.profile.parameters()
+        kind.append(i.profile.code)
+        start.append(len(params))
+        count.append(len(values))
+        params.extend(values)
+        if i.target == "wheel":
+            terms.append((i.wheel + (K if i.axis == "spin" else 0), p, 1.0))
+        elif i.load == "modal":
+            terms.append((2 * K + 6 + i.mode, p, 1.0))
+        else:
+            base = 2 * K + (0 if i.load == "force" else 3)
+            terms += [(base + a, p, float(d)) for a, d in enumerate(i.direction)]
+    ints = lambda v: np.array(v, dtype=np.int64)  # noqa: E731
+    slot, prof, weight = (zip(*terms) if terms else ((), (), ()))
+    return EncodedInputs(kind=ints(kind), start=ints(start), count=ints(count),
+                         params=np.array(params, dtype=float), prof=ints(prof), slot=ints(slot),
+                         weight=np.array(weight, dtype=float), size=2 * K + 6 + N)

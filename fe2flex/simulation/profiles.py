@@ -4,16 +4,36 @@ Each profile is a small frozen dataclass: calling it at a time t (s) gives u(t) 
 the input's own unit (N m, rad/s^2, N); ``breakpoints`` lists the times where u or
 its slope jumps, so the run loop can restart the integrator there instead of
 letting the step control stumble over the kink.
+
+For the compiled integrator loop (fe2flex.simulation.compiled) a profile is also
+numbers: ``code`` (its kind: CONSTANT, STEP, RAMP, SINE, TABLE) and
+``parameters()``, the floats that kind's formula reads, in the order
+compiled.profile_value reads them (a table's are its times then its values).
 """
 from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
+from typing import ClassVar
+
+#: kind codes of the compiled encoding (compiled.profile_value switches on them)
+CONSTANT, STEP, RAMP, SINE, TABLE = range(5)
+
+
+class _Profile:
+    code: ClassVar[int]
+
+    def parameters(self) -> tuple[float, ...]:
+        """The fields in declaration order, as floats (the compiled encoding)."""
+        return tuple(float(x) for x in astuple(self))
 
 
 @dataclass(frozen=True)
-class Constant:
+class Constant(_Profile):
+    """u = value."""
+
+    code: ClassVar[int] = CONSTANT
     value: float
 
     def __call__(self, t: float) -> float:
@@ -24,9 +44,10 @@ class Constant:
 
 
 @dataclass(frozen=True)
-class Step:
+class Step(_Profile):
     """u = before for t < time, after from time on."""
 
+    code: ClassVar[int] = STEP
     time: float
     after: float
     before: float = 0.0
@@ -39,9 +60,10 @@ class Step:
 
 
 @dataclass(frozen=True)
-class Ramp:
+class Ramp(_Profile):
     """u = before until start, linear to after at end, after from then on."""
 
+    code: ClassVar[int] = RAMP
     start: float
     end: float
     after: float
@@ -59,9 +81,10 @@ class Ramp:
 
 
 @dataclass(frozen=True)
-class Sine:
+class Sine(_Profile):
     """u = offset + amplitude sin(2 pi frequency t + phase); frequency in Hz."""
 
+    code: ClassVar[int] = SINE
     amplitude: float
     frequency: float
     phase: float = 0.0
@@ -75,11 +98,12 @@ class Sine:
 
 
 @dataclass(frozen=True)
-class Table:
+class Table(_Profile):
     """Piecewise linear through (times, values), held at the end values outside.
     times are non-decreasing; a time given twice is a jump, the later value
     holding from that time on."""
 
+    code: ClassVar[int] = TABLE
     times: tuple[float, ...]
     values: tuple[float, ...]
 
@@ -94,6 +118,9 @@ class Table:
 
     def breakpoints(self) -> tuple[float, ...]:
         return tuple(self.times)
+
+    def parameters(self) -> tuple[float, ...]:
+        return tuple(float(x) for x in self.times + self.values)
 
 
 PROFILES = {"constant": Constant, "step": Step, "ramp": Ramp, "sine": Sine, "table": Table}

@@ -1,5 +1,11 @@
-"""The run loop: a scenario on a model, integrated with scipy's solve_ivp, into a Trajectory with the motor torques, energy, work and
+"""The run loop: a scenario on a model, integrated into a Trajectory with the motor torques, energy, work and
 momenta at every output sample (MODEL.md section 6).
+
+Integrators (the scenario's ``integrator``, schemas/scenario.md): "DOP853" is the
+compiled DOP853 loop of compiled.py when the dynamics run on the numba backend
+(hypotheses full, rigid, no-translation; numba importable), else scipy's DOP853;
+"scipy-DOP853" is always scipy's (the reference the compiled loop is tested
+against); "RK45", "RK23", "Radau", "BDF", "LSODA" are solve_ivp's methods.
 
 The integration restarts at every time an input profile jumps or kinks (step
 times, ramp ends, table breakpoints): an embedded Runge-Kutta step control meets
@@ -12,9 +18,16 @@ import time as _time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..errors import Fe2flexError
-from .inputs import make_drive, make_loads
+from ..errors import Fe2flexError, ScenarioError
+from .inputs import encode_inputs, make_drive, make_loads
 from .trajectory import Trajectory
+
+
+#: the scenario's integrator names that are solve_ivp methods, and which method
+SCIPY_METHODS = {"scipy-DOP853": "DOP853", "DOP853": "DOP853", "RK45": "RK45", "RK23": "RK23",
+                 "Radau": "Radau", "BDF": "BDF", "LSODA": "LSODA"}
+#: the names the compiled loop takes (when the dynamics allow, see uses_compiled_loop)
+COMPILED_METHODS = ("DOP853",)
 
 
 class SimulationError(Fe2flexError):
@@ -39,6 +52,42 @@ def initial_state(dyn, scenario) -> np.ndarray:
     parts["eps_dot"] = np.asarray(ini["eps_dot"], float)
     parts["work"] = np.zeros(1)
     return lay.pack(**parts)
+
+
+def uses_compiled_loop(dyn, method: str) -> bool:
+    """Whether ``method`` runs as the compiled DOP853 loop for the Dynamics ``dyn``:
+    the name is "DOP853" and dyn has a compiled kernel (numba backend)."""
+    return method in COMPILED_METHODS and dyn.compiled_rhs() is not None
+
+
+def _integrate_compiled(dyn, enc, y0, times, breaks, scenario):
+    """As _integrate, with compiled.run_dop853; (Y, nfev, messages, steps) with
+    steps = (accepted, rejected)."""
+    from . import compiled
+    kernel, kargs, nacc = dyn.compiled_rhs()
+    coupled = kernel is compiled.coupled_kernel
+    edges = np.concatenate([[0.0], breaks, [scenario.duration]])
+    y0 = np.ascontiguousarray(y0, dtype=float)
+    times = np.ascontiguousarray(times, dtype=float)
+    Y = np.empty((len(times), len(y0)))
+    Y[0] = y0
+    status, t, nfev, n_acc, n_rej = compiled.run_dop853(coupled, kargs, nacc, enc.arrays(), enc.size, y0, edges,
+                                                         times, float(scenario.rtol), float(scenario.atol), Y)
+    if status != compiled.OK:
+        what = compiled.STATUS_MESSAGES[status]
+        raise SimulationError(f"{what} at t = {t:.6g} s" if status == compiled.NOT_FINITE
+                              else f"integration failed at t = {t:.6g} s: {what}")
+    return Y, int(nfev), [compiled.SUCCESS_MESSAGE], (int(n_acc), int(n_rej))
+
+
+def warm_up_compiled(dyn, enc, y0) -> None:
+    """Load (or compile, the first time) the compiled loop for these argument types,
+    with a run of no segment, so that the timed run measures integration only."""
+    from . import compiled
+    kernel, kargs, nacc = dyn.compiled_rhs()
+    y0 = np.ascontiguousarray(y0, dtype=float)
+    compiled.run_dop853(kernel is compiled.coupled_kernel, kargs, nacc, enc.arrays(), enc.size, y0,
+                        np.zeros(1), np.zeros(1), 1e-6, 1e-9, np.empty((1, len(y0))))
 
 
 def _integrate(fun, y0, times, breaks, scenario, method):
@@ -86,15 +135,26 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
     lay = dyn.layout
     y0 = initial_state(dyn, sc)
     times = sc.output_times
-    fun = dyn.rhs
-    t0 = _time.perf_counter()
-    Y, nfev, messages = _integrate(fun, y0, times, sc.breakpoints(), sc, method)
+    compiled_loop = uses_compiled_loop(dyn, method)
+    if method not in SCIPY_METHODS:
+        raise ScenarioError(f"integrator: {method!r} is not one of {', '.join(SCIPY_METHODS)}")
+    steps = None
+    if compiled_loop:
+        enc = encode_inputs(sc, model)
+        warm_up_compiled(dyn, enc, y0)
+        t0 = _time.perf_counter()
+        Y, nfev, messages, steps = _integrate_compiled(dyn, enc, y0, times, sc.breakpoints(), sc)
+    else:
+        t0 = _time.perf_counter()
+        Y, nfev, messages = _integrate(dyn.rhs, y0, times, sc.breakpoints(), sc, SCIPY_METHODS[method])
     wall = _time.perf_counter() - t0
     traj = trajectory_from_states(dyn, times, Y)
     traj.hypotheses, traj.formulation = hyp, form
     traj.n_rhs, traj.wall_time = nfev, wall
-    traj.info.update(integrator=method, messages=messages, n_modes=lay.N, n_wheels=lay.K,
-                     rtol=sc.rtol, atol=sc.atol)
+    traj.info.update(integrator=method, loop="compiled" if compiled_loop else "scipy", messages=messages,
+                     n_modes=lay.N, n_wheels=lay.K, rtol=sc.rtol, atol=sc.atol)
+    if steps is not None:
+        traj.info.update(accepted_steps=steps[0], rejected_steps=steps[1])
     return traj
 
 
