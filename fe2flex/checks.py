@@ -9,7 +9,7 @@ import numpy as np
 #: relative tolerance of the symmetry checks: files are written in float64 and
 #: every symmetry holds by construction, so anything above round-off is a defect
 RTOL = 1e-9
-#: relative tolerance of frequency against sqrt(eig(m^-1 k)) / 2 pi (files from
+#: relative tolerance of frequency against sqrt(k_ii / m_ii) / 2 pi (files from
 #: hand specs or six-digit solver output carry that much)
 FREQ_RTOL = 1e-6
 
@@ -99,18 +99,18 @@ def physics_problems(d: dict) -> list[str]:
         if np.any(f < 0):
             p.append(f"/modes/frequency: negative value {float(f.min()):.6g} Hz at mode {int(np.argmin(f))}")
         elif m is not None and k is not None and not any(x.startswith(("/modes/modal_mass", "/modes/modal_stiffness")) for x in p):
-            try:
-                import scipy.linalg
-                w2 = np.sort(scipy.linalg.eigh(k, m, eigvals_only=True))
-                want = 2.0 * np.pi * np.sort(f)
-                have = np.sqrt(np.clip(w2, 0.0, None))
-                err = np.abs(have - want) / max(float(want.max()), 1e-300)
-                if np.max(err) > FREQ_RTOL:
-                    j = int(np.argmax(err))
-                    p.append(f"/modes/frequency: {want[j] / (2 * np.pi):.9g} Hz, but k and m give "
-                             f"{have[j] / (2 * np.pi):.9g} Hz (sqrt of the eigenvalues of m^-1 k / 2 pi)")
-            except np.linalg.LinAlgError:
-                pass
+            # f_i is the Rayleigh quotient of mode i, sqrt(k_ii / m_ii) / 2 pi: for
+            # orthogonal modes the eigenfrequencies of (k, m); for modes that the
+            # solver's mass rule made orthogonal but fe2flex's exact rule does not
+            # (m slightly off-diagonal), still the solver's frequencies
+            mi, ki = np.diag(m), np.diag(k)
+            have = np.sqrt(np.clip(ki, 0.0, None) / np.where(mi > 0, mi, np.inf))
+            want = 2.0 * np.pi * f
+            err = np.abs(have - want) / max(float(want.max()), 1e-300)
+            if np.max(err) > FREQ_RTOL:
+                j = int(np.argmax(err))
+                p.append(f"/modes/frequency: mode {j} is {f[j]:.9g} Hz, but k and m give "
+                         f"{have[j] / (2 * np.pi):.9g} Hz (sqrt(k_ii / m_ii) / 2 pi)")
 
     kinds = get("/actuators/wheels/kind")
     if kinds is not None:

@@ -301,17 +301,28 @@ class FlexModel:
                        S=self.S * a[:, None], G=self.G * a[:, None, None],
                        P=self.P * aa[:, :, None], H=self.H * aa[:, :, None, None], surface=surface)
 
+    def _wheel_point_masses(self, wheels: WheelCluster, sign: float):
+        """M, c0, J with ``sign`` times the wheels' point masses added."""
+        M, c0, J = self.mass, self.first_moment.copy(), self.inertia.copy()
+        for m, w in zip(wheels.mass, wheels.position):
+            M += sign * m
+            c0 += sign * m * w
+            J += sign * m * (w @ w * np.eye(3) - np.outer(w, w))
+        return M, c0, J
+
     def with_wheels(self, wheels: WheelCluster, add_point_masses: bool = True) -> "FlexModel":
         """This structure with ``wheels`` mounted; with ``add_point_masses`` their
         masses are added to M, c0 and J as points at their positions (the format's
         convention), as needed when the structure's mass did not contain them."""
-        M, c0, J = self.mass, self.first_moment.copy(), self.inertia.copy()
-        if add_point_masses:
-            for m, w in zip(wheels.mass, wheels.position):
-                M += m
-                c0 += m * w
-                J += m * (w @ w * np.eye(3) - np.outer(w, w))
+        if not add_point_masses:
+            return replace(self, wheels=wheels)
+        M, c0, J = self._wheel_point_masses(wheels, +1.0)
         return replace(self, mass=M, first_moment=c0, inertia=J, wheels=wheels)
+
+    def without_wheels(self) -> "FlexModel":
+        """The structure with its wheels and their point masses taken off."""
+        M, c0, J = self._wheel_point_masses(self.wheels, -1.0)
+        return replace(self, mass=M, first_moment=c0, inertia=J, wheels=WheelCluster.empty())
 
     def save(self, path) -> None:
         """Write this model to ``path`` (format fe2flex-model v1, atomically)."""

@@ -148,12 +148,29 @@ def _wheels(tables: list, spec: dict, symbols) -> WheelCluster:
                         col("Ys"), col("Yt"), col("Iws"), tuple(r["kind"] for r in rows))
 
 
-def model_from_spec(text: str, name: str = "spec") -> FlexModel:
-    """Parse the TOML ``text`` (a build spec) into a FlexModel; ``name`` is used in messages."""
+def _toml(text: str, name: str) -> dict:
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise SpecError(f"{name}: not valid TOML ({e})") from None
+
+
+def wheels_from_spec(text: str, name: str = "wheels") -> WheelCluster:
+    """The [[wheel]] tables of a TOML ``text`` (the keys of a build spec's
+    [[wheel]]; nothing else is allowed) as a WheelCluster."""
+    doc = _toml(text, name)
+    extra = [k for k in doc if k != "wheel"]
+    if extra:
+        raise SpecError(f"{name}: unknown key {extra[0]!r}; a wheel file holds only [[wheel]] tables")
+    wheels = _wheels(doc.get("wheel", []), _spec()["wheel"], {})
+    if wheels.count == 0:
+        raise SpecError(f"{name}: no [[wheel]] tables")
+    return wheels
+
+
+def model_from_spec(text: str, name: str = "spec") -> FlexModel:
+    """Parse the TOML ``text`` (a build spec) into a FlexModel; ``name`` is used in messages."""
+    doc = _toml(text, name)
     spec = _spec()
     symbols: dict = {}
     top = _section(doc, spec[""], "", symbols)
