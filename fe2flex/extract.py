@@ -311,7 +311,8 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
         raise ReadError(f"{path}: no modes found")
     fe = to_si(fe_in, units)
     warnings: list = list((fe.extra or {}).get("warnings", []))
-    report = ExtractReport(source=str(path), units=units, n_modes_read=fe.n_modes, warnings=warnings)
+    report = ExtractReport(source=str(path), units=units, n_modes_read=fe.n_modes, warnings=warnings,
+                           notes=list((fe.extra or {}).get("notes", [])))
 
     say("integrating", 0.2)
     inv = integrate(fe)                          # about the FE origin, FE axes
@@ -405,10 +406,9 @@ def ccx_participation(fe: FEModes, scale=None, with_modal_mass: bool = False):
     N, n = fe.n_modes, fe.points.shape[0]
     Phi = fe.shapes.transpose(1, 0, 2).reshape(n, 3 * N)
     Y = mass_times(fe, Phi, solver_rules=True).reshape(n, N, 3)           # (Ms phi_j) per node, per direction
-    free = np.ones((n, 3)) if fe.constrained is None else (~fe.constrained).astype(float)
-    Yf = Y * free[:, None, :]
-    L = Yf.sum(axis=0)
-    S = np.einsum("na,njb,abc->jc", fe.points, Yf, _eps())  # sum (r x (Ms phi)) . e_c ...
+    Zt, Zr = ccx_rigid_vectors(fe)
+    L = np.einsum("nca,nja->jc", Zt, Y)
+    S = np.einsum("nca,nja->jc", Zr, Y)
     s = np.ones(N) if scale is None else np.asarray(scale, dtype=float)
     L, S = L * s[:, None], S * s[:, None]
     if not with_modal_mass:
@@ -417,11 +417,25 @@ def ccx_participation(fe: FEModes, scale=None, with_modal_mass: bool = False):
     return L, S, m
 
 
-def _eps():
-    e = np.zeros((3, 3, 3))
-    e[0, 1, 2] = e[1, 2, 0] = e[2, 0, 1] = 1.0
-    e[0, 2, 1] = e[2, 1, 0] = e[1, 0, 2] = -1.0
-    return e
+def ccx_rigid_vectors(fe: FEModes):
+    """ccx's unit rigid-body vectors per node (effectivemodalmass.f): Zt (n,3,3),
+    Zt[k, a] the vector at node k for "translation along a", and Zr (n,3,3) for
+    "rotation about axis a through the FE origin" (m): e_a and e_a x r_k on the free
+    dofs, zero on the constrained ones, and what the reader says ccx puts at the
+    nodes it ties by MPCs (fe.extra["ccx_z"]: rows, Zt rows, Zr rows)."""
+    n = fe.points.shape[0]
+    free = np.ones((n, 3)) if fe.constrained is None else (~fe.constrained).astype(float)
+    E = np.eye(3)
+    Zt = E[None, :, :] * free[:, None, :]
+    Zr = np.cross(E[None, :, :], fe.points[:, None, :]) * free[:, None, :]
+    over = (fe.extra or {}).get("ccx_z")
+    if over is not None:
+        rows, t, r = over
+        keep = free[rows][:, None, :]
+        Zt[rows], Zr[rows] = t * keep, r * keep
+    return Zt, Zr
+
+
 
 
 def _crosscheck(fe: FEModes, full: FlexModel, scale, units, report: ExtractReport) -> None:
@@ -469,9 +483,11 @@ def _crosscheck(fe: FEModes, full: FlexModel, scale, units, report: ExtractRepor
     # the whole-body figures (equal to ccx's for a free-free model)
     cc["participation L (whole body)"] = (None, None, _relmat(full.L[a], refL[b]))
     if dat.total_effective_mass is not None:
-        free = np.ones((fe.points.shape[0], 3)) if fe.constrained is None else (~fe.constrained).astype(float)
-        # ccx's "total effective mass": z^T M z with z the unit translation on free dofs
-        Mf = (free * mass_times(fe, free, solver_rules=True)).sum(axis=0)
+        # ccx's "total effective mass": z^T M z with z its unit translation vectors
+        Zt, _ = ccx_rigid_vectors(fe)
+        Zflat = Zt.reshape(fe.points.shape[0], 9)
+        MZ = mass_times(fe, Zflat, solver_rules=True).reshape(-1, 3, 3)
+        Mf = np.einsum("nca,nca->c", Zt, MZ)
         ref = dat.total_effective_mass[:3] * s_mass
         cc["total effective mass (free dofs) kg"] = (float(Mf[0]), float(ref[0]), _relmat(Mf, ref))
 

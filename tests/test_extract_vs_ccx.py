@@ -41,7 +41,16 @@ THROUGH_THICKNESS_L, THROUGH_THICKNESS_M = 5e-5, 5e-4
 JOBS = [("beam_hex20r", "SI", ASCII, False), ("beam_hex20r_double", "SI", DOUBLE, False),
         ("block_tet10", "mm-t-s", ASCII, False), ("plate_c3d15", "SI", ASCII, False),
         ("panel_s8r", "mm-t-s", ASCII, True), ("bus", "SI", ASCII, True),
-        ("bus_double", "SI", DOUBLE, True), ("bus_hub_clamped", "SI", DOUBLE, True)]
+        ("bus_double", "SI", DOUBLE, True), ("bus_hub_clamped", "SI", DOUBLE, True),
+        ("panel_s8r_expanded", "mm-t-s", DOUBLE, False), ("bus_expanded", "SI", DOUBLE, False),
+        ("bus_hub_clamped_expanded", "SI", DOUBLE, False)]
+#: ccx's default (expanded 3-D) output of shells and beams (fe2flex.readers.calculix_expanded)
+EXPANDED = [j for j in JOBS if j[0].endswith("_expanded")]
+#: the one figure on the expanded route that ccx's participation factors do not give to
+#: 1e-6: S of the free-free bus, 3.1e-6, at its five knots (beam meets panel), where ccx
+#: puts its unit "rotation" vector on the knots' rotation nodes, whose coordinates it
+#: does not document (0 is the best of the tried guesses; the deck node's gives 7e-6)
+KNOT_S = {"bus_expanded": 4e-6}
 _cache: dict = {}
 
 
@@ -69,7 +78,7 @@ def test_participation_factors_with_ccx_rules_equal_ccx(job, units, prec, shells
     _, r = _run(job, units)
     c = r.ccx_convention
     tol = max(prec, THROUGH_THICKNESS_L) if shells else prec
-    assert _rel(c["L"], c["ref_L"]) <= tol and _rel(c["S"], c["ref_S"]) <= tol
+    assert _rel(c["L"], c["ref_L"]) <= tol and _rel(c["S"], c["ref_S"]) <= KNOT_S.get(job, tol)
 
 
 @pytest.mark.parametrize("job,units,prec,shells", JOBS)
@@ -82,6 +91,50 @@ def test_modal_mass_with_ccx_rules_is_the_identity(job, units, prec, shells):
     # fe2flex's exact-rule modal mass differs from the identity by the rule difference:
     # what is left once ccx's rules are used is at least 40x smaller
     assert np.abs(c["modal_mass_exact"] - eye).max() > 40 * dev
+
+
+@pytest.mark.parametrize("job,units,_p,_s", EXPANDED)
+def test_expanded_output_is_mass_normalised_in_ccx_rules_to_1e9(job, units, _p, _s):
+    # ccx's mass is its expanded solids' (C3D20R 2x2x2) plus the point masses: on the
+    # default output fe2flex has all of it (the 2-D route loses the sections' rotary
+    # inertia, 3e-4 here); 6e-10 is what the knots' non-linear rigid MPCs leave
+    _, r = _run(job, units)
+    assert r.notes[0].startswith("expanded route")
+    m = r.ccx_convention["modal_mass"]
+    assert np.abs(m - np.eye(len(m))).max() < 1e-9
+
+
+@pytest.mark.parametrize("expanded,two_d", [("bus_expanded", "bus_double"),
+                                            ("bus_hub_clamped_expanded", "bus_hub_clamped")])
+def test_expanded_and_2d_routes_agree_to_the_rotary_inertia(expanded, two_d):
+    # the same structure by both routes: equal mass and centre of mass (the sections
+    # are exact in both), modal figures equal to what the mid-surface misses
+    a, ra = _run(expanded)
+    b, rb = _run(two_d)
+    assert abs(a.mass - b.mass) < 1e-12 * a.mass
+    assert np.abs(a.centre_of_mass - b.centre_of_mass).max() < 1e-12
+    assert rb.notes[0].startswith("2-D route") and "rotary inertia" in rb.notes[0]
+    assert np.abs(a.frequency - b.frequency).max() < 1e-6 * a.frequency.max()
+    # (L of free-free modes is ~0: measured against a rigid mode's sqrt(M))
+    assert np.abs(a.L - b.L).max() < THROUGH_THICKNESS_L * np.sqrt(a.mass)
+
+
+def test_free_free_expanded_bus_whole_body_l_and_s_equal_ccx_but_at_the_knots():
+    # no constraints: ccx's convention differs from the whole body only at the knots,
+    # where ccx's unit vectors carry the knots' rotation dofs (calculix_expanded); the
+    # whole-body L and S of all 18 modes equal ccx's to that, 1e-5 of the largest
+    m, r = _run("bus_expanded")
+    c = r.ccx_convention
+    assert [n for n, _, _ in r.rigid_modes] == [1, 2, 3, 4, 5, 6]
+    from fe2flex.invariants import integrate
+    from fe2flex.readers.calculix import read_calculix
+    inv = integrate(read_calculix(SAMPLES / "bus_expanded.frd"))
+    assert _rel(inv.L, c["ref_L"]) < 2e-5 and _rel(inv.S, c["ref_S"]) < 2e-5
+    # the flexible modes carry no momentum: L = 0, S = 0 about the c.o.m., now to the
+    # knots' share (3e-7 sqrt(M)), not the 2-D route's rotary inertia (1e-5 sqrt(M))
+    sqrtM = np.sqrt(m.mass)
+    assert np.abs(m.L).max() < 1e-6 * sqrtM
+    assert np.abs(m.translated(m.centre_of_mass).S).max() < 1e-6 * sqrtM * 2.5
 
 
 @pytest.mark.parametrize("job", ["bus", "bus_double"])

@@ -4,9 +4,11 @@ The .frd gives the mode shapes (and node coordinates); the deck gives what the .
 does not: element types (C3D20 vs C3D20R, shells and beams, which ccx expands into
 solids in the .frd), densities, sections, point masses and the constrained dofs.
 Coordinates come from the deck where it has them (exact) rather than from an ASCII
-.frd's six digits. Shells and beams need the .frd written with ``*NODE FILE,
-OUTPUT=2D`` so that it holds the displacements of the deck's own (mid-surface,
-axis) nodes. The .dat beside the .frd, if any, is attached as ``extra["dat"]``
+.frd's six digits. Shells and beams are read either way ccx writes them: with
+``*NODE FILE, OUTPUT=2D`` the .frd holds the deck's own mid-surface and axis nodes
+(integrated with rho*t and rho*A: the "2-D route"); by default it holds ccx's
+expanded solids, integrated as solids (the "expanded route",
+fe2flex.readers.calculix_expanded). extra["route"] says which. The .dat beside the .frd, if any, is attached as ``extra["dat"]``
 for the cross-check (see fe2flex.extract). Without a deck (none beside the .frd,
 none given) the .frd's own elements are read with one density for all, and the
 FEModes carry a warning (extra["warnings"]) that the deck's knowledge is missing.
@@ -19,6 +21,7 @@ import numpy as np
 
 from ..errors import ReadError
 from ..fem.mesh import CellBlock, FEModes
+from . import calculix_expanded as cx
 from .calculix_dat import read_dat
 from .calculix_frd import FRD_TO_VTK, FRD_TYPES, read_frd
 from .calculix_inp import DECK_TYPES, read_deck
@@ -59,14 +62,7 @@ def _element_density(deck, eid, etype, sec, rho_o, t_o, a_o, where):
         if sec is None or "mass" not in sec:
             raise ReadError(f"{where}: MASS element {eid} has no *MASS card for its element set")
         return sec["mass"]
-    rho = rho_o
-    if rho is None and sec is not None and sec.get("material"):
-        rho = deck.densities.get(sec["material"])
-    if rho is None:
-        sets = deck.element_set.get(eid, "(no set)")
-        mat = f" (material {sec['material']} has no *DENSITY)" if sec and sec.get("material") else ""
-        raise ReadError(f"{where}: no density for element set {sets}{mat}: element {eid}; "
-                        f"give one with --density {sets}=RHO")
+    rho = _solid_density(deck, eid, sec, rho_o, where)
     if kind in ("tri3", "tri6", "quad4", "quad8", "quad9"):
         t = t_o if t_o is not None else (sec or {}).get("thickness")
         if t is None:
@@ -111,6 +107,14 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
             raise ReadError(f"{sec['where']}: section for unknown element set {sec['elset']}")
         for e in dk.elsets[sec["elset"]]:
             section_of[e] = sec
+
+    if cx.detect(dk, frd, path):
+        if t_o or a_o:
+            warn = ["--thickness/--area ignored: the .frd holds ccx's expanded solids, whose geometry "
+                    "carries the sections"]
+        else:
+            warn = []
+        return _read_expanded(path, frd, dk, deck_path, rho_o, members, section_of, warn)
 
     # points: every node an element uses, in id order; deck coordinates
     used = sorted({n for _, nodes in dk.elements.values() for n in nodes})
@@ -178,7 +182,143 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
                    constrained=constrained,
                    extra={"dat": dat, "deck": str(deck_path), "node_ids": ids,
                           "elsets": dk.elsets, "mass_normalised": True, "frd_binary": frd.binary, "frd_double": frd.double,
-                          "element_types": {eid: t for eid, (t, _) in dk.elements.items()}})
+                          "element_types": {eid: t for eid, (t, _) in dk.elements.items()},
+                          "route": "2-D", "notes": _rotary_inertia_note(dk, section_of)})
+
+
+def _rotary_inertia_note(dk, section_of) -> list:
+    """On the 2-D route: what a mid-surface / axis file cannot carry, and how much."""
+    sizes = []
+    for eid, (etype, nodes) in dk.elements.items():
+        kind = DECK_TYPES[etype][0]
+        sec = section_of.get(eid) or {}
+        if kind in cx.SHELL_BEAM_KINDS:
+            t = sec.get("thickness") or (np.sqrt(sec["area"]) if sec.get("area") else None)
+            X = np.array([dk.nodes[n] for n in nodes])
+            h = np.linalg.norm(X[1:] - X[:-1], axis=1).max()
+            if t and h > 0:
+                sizes.append((t, h))
+    if not sizes:
+        return []
+    t = max(s[0] for s in sizes)
+    h = min(s[1] for s in sizes)
+    est = (t * np.pi / h) ** 2 / 12
+    return [f"2-D route (*NODE FILE, OUTPUT=2D): shells and beams integrated on their mid-surface/axis "
+            f"with rho*t and rho*A; the section's rotary inertia (rho t^3/12 per area, rho I per length) is "
+            f"not in a mid-surface file: about (t k)^2/12 of the modal mass for bending wave number k, "
+            f"<= {est:.1e} here (t = {t:.3g}, shortest half-wave one element of {h:.3g}; deck units). "
+            f"ccx's default (expanded) output has it: write the .frd without OUTPUT=2D for ccx's own mass"]
+
+
+def _solid_density(dk, eid, sec, rho, where) -> float:
+    """rho (given) or the density of the element's section's material (deck units)."""
+    if rho is None and sec is not None and sec.get("material"):
+        rho = dk.densities.get(sec["material"])
+    if rho is None:
+        sets = dk.element_set.get(eid, "(no set)")
+        mat = f" (material {sec['material']} has no *DENSITY)" if sec and sec.get("material") else ""
+        raise ReadError(f"{where}: no density for element set {sets}{mat}: element {eid}; "
+                        f"give one with --density {sets}=RHO")
+    return rho
+
+
+def _read_expanded(path, frd, dk, deck_path, rho_o, members, section_of, warnings) -> FEModes:
+    """The expanded route: the .frd's nodes (deck coordinates where the deck has
+    them), the deck's solids, ccx's expanded solids in place of the shells and
+    beams (density of the deck element's material, its set), point masses on their
+    deck nodes (calculix_expanded's module docstring)."""
+    ids = np.asarray(frd.node_ids)
+    coords = {int(n): x for n, x in zip(ids, frd.coords)}
+    ex = cx.expand(dk, frd, coords, path)
+    points = [np.asarray(dk.nodes[int(n)], float) if int(n) in dk.nodes else coords[int(n)] for n in ids]
+    index = {int(n): i for i, n in enumerate(ids)}
+    # deck nodes a mass sits on that the .frd does not hold: one more point each
+    extra_nodes = []
+    for eid, (etype, nodes) in dk.elements.items():
+        if etype == "MASS" and nodes[0] not in index:
+            if nodes[0] not in ex.of_node:
+                raise ReadError(f"{deck_path}: MASS element {eid} on node {nodes[0]}, which no element "
+                                f"of the .frd uses")
+            index[nodes[0]] = len(points)
+            points.append(np.asarray(dk.nodes[nodes[0]], float))
+            extra_nodes.append(nodes[0])
+
+    groups: dict = {}
+    types: dict = {}
+    for eid in sorted(dk.elements):
+        etype, nodes = dk.elements[eid]
+        kind, _, perm = DECK_TYPES[etype]
+        sec = section_of.get(eid)
+        rho = _override(rho_o, eid, members)
+        if eid in ex.elements:
+            kind, vtk, types[eid] = ex.elements[eid]
+            conn = np.array([index[int(n)] for n in vtk])
+            dens = _solid_density(dk, eid, sec, rho, deck_path)
+        else:
+            missing = [n for n in nodes if n not in index]
+            if missing:
+                raise ReadError(f"{path}: node {missing[0]} of element {eid} is not in the .frd")
+            conn = np.array([index[n] for n in nodes])
+            if perm is not None:
+                conn = conn[perm]
+            if sec is None and kind != "vertex" and rho is None:
+                raise ReadError(f"{deck_path}: element {eid} (set {dk.element_set.get(eid, '(none)')}) "
+                                f"has no section and no density was given")
+            dens = _element_density(dk, eid, etype, sec, rho, None, None, deck_path)
+            types[eid] = etype
+        g = groups.setdefault(kind, ([], [], [], []))
+        g[0].append(conn)
+        g[1].append(dens)
+        g[2].append(eid)
+        g[3].append(dk.element_set.get(eid, ""))
+    blocks = [CellBlock(k, np.array(c), np.array(d), np.array(i), np.array(s, dtype=object))
+              for k, (c, d, i, s) in groups.items()]
+
+    shapes = np.concatenate([_mode_shapes(path, frd, ids), np.zeros((len(frd.modes), len(extra_nodes), 3))],
+                            axis=1)
+    # the .frd writes the through-thickness mean at a shell node shared with a solid:
+    # its own displacement is the MPC's (calculix_expanded)
+    for dn, w in ex.mpc.items():
+        if dn in index:
+            shapes[:, index[dn]] = sum(c * shapes[:, index[k]] for k, c in w.items())
+    for dn in extra_nodes:
+        w = ex.mpc.get(dn) or {k: 1.0 / len(ex.of_node[dn]) for k in ex.of_node[dn]}
+        shapes[:, index[dn]] = sum(c * shapes[:, index[k]] for k, c in w.items())
+    freq, eig = _frequencies(frd)
+
+    n = len(points)
+    constrained = np.zeros((n, 3), dtype=bool)
+    loose = []
+    for node, dofs in dk.boundary.items():
+        if node in index:
+            for d in dofs:
+                if 1 <= d <= 3:
+                    constrained[index[node], d - 1] = True
+        if node in ex.of_node:
+            if node in ex.knots:
+                if {1, 2, 3, 4, 5, 6} <= set(dofs):
+                    constrained[[index[k] for k in ex.of_node[node]]] = True
+            elif any(d <= 3 for d in dofs):
+                loose.append(node)
+    if loose:
+        warnings.append(f"*BOUNDARY on translations only of shell/beam node(s) {loose[:5]}: ccx fixes the "
+                        f"mean of their expanded nodes, which fe2flex's ccx-convention check does not model "
+                        f"(fix the rotations too for a clamped edge)")
+    dat_path = path.with_suffix(".dat")
+    dat = read_dat(dat_path) if dat_path.exists() else None
+    n_exp = sum(1 for k in ids if int(k) not in dk.nodes)
+    note = (f"expanded route: the .frd holds ccx's expanded solids of {len(ex.elements)} shell/beam elements "
+            f"({n_exp} nodes beyond the deck's), integrated as solids with their deck material's density"
+            + ("" if frd.double else "; their node coordinates come from the ASCII .frd's 6 digits, so a "
+               "thickness t carries an error of about 5e-6 |x| / t relative (write *NODE FILE, DOUBLE)"))
+    return FEModes(points=np.array(points), blocks=blocks, shapes=shapes, frequency=freq, eigenvalue=eig,
+                   mode_numbers=np.array([m.number for m in frd.modes]), source=str(path),
+                   constrained=constrained,
+                   extra={"dat": dat, "deck": str(deck_path), "node_ids": np.r_[ids, extra_nodes],
+                          "elsets": dk.elsets, "mass_normalised": True, "frd_binary": frd.binary,
+                          "frd_double": frd.double, "element_types": types, "route": "expanded",
+                          "ccx_z": cx.ccx_rigid_vectors(ex, dk, index), "knots": sorted(ex.knots),
+                          "warnings": warnings, "notes": [note]})
 
 
 def _mode_shapes(path, frd, ids: np.ndarray, hint: str = "") -> np.ndarray:

@@ -6,7 +6,8 @@
 
 Every sample is a *FREQUENCY step with mass-normalised modes (ccx's default),
 *NODE FILE U (shells and beams with OUTPUT=2D so the .frd holds the deck's own
-elements and nodes) and *EL PRINT EMAS totals. See README.md beside this file.
+elements and nodes; the *_expanded jobs without it, ccx's default, so the .frd
+holds the expanded solids) and *EL PRINT EMAS totals. See README.md beside this file.
 """
 from __future__ import annotations
 
@@ -151,7 +152,11 @@ def panel_s8r():
             "*SHELL SECTION, ELSET=PANEL, MATERIAL=AL\n2.0\n*BOUNDARY\nROOT, 1, 6\n"
             + step(12, "PANEL", shells=True))
     (HERE / "panel_s8r.inp").write_text(deck)
-    return ["panel_s8r"]
+    # ccx's default output: the expanded C3D20R solids, double precision
+    expanded = deck.replace("*NODE FILE, OUTPUT=2D", "*NODE FILE, DOUBLE").replace(
+        "offset S8R panel,", "offset S8R panel, default (expanded) double-precision output,")
+    (HERE / "panel_s8r_expanded.inp").write_text(expanded)
+    return ["panel_s8r", "panel_s8r_expanded"]
 
 
 def block_tet10():
@@ -203,7 +208,7 @@ def plate_c3d15():
     return ["plate_c3d15"]
 
 
-def bus_deck(heading, double=False, clamped=False, n_modes=18):
+def bus_deck(heading, double=False, clamped=False, n_modes=18, output_2d=True):
     """(c) Spacecraft-like bus, SI: a C3D20 core 1.0 x 1.0 x 1.2 m, two S8R solar panels
     (1.0 x 2.5 m, one on the top face reaching out in +y, one on the bottom face reaching
     out in -y; each shares its first rows of nodes with the core face), a B32R boom of
@@ -248,7 +253,7 @@ def bus_deck(heading, double=False, clamped=False, n_modes=18):
             "*SHELL SECTION, ELSET=PANELS, MATERIAL=CFRP\n0.01\n"
             "*BEAM SECTION, ELSET=BOOM, MATERIAL=AL, SECTION=RECT\n0.04, 0.04\n0., 0., 1.\n"
             "*MASS, ELSET=INSTR\n20.\n*MASS, ELSET=TIPMASS\n2.\n" + support
-            + step(n_modes, "STRUCT", double=double, shells=True))
+            + step(n_modes, "STRUCT", double=double, shells=output_2d))
 
 
 def bus():
@@ -256,7 +261,12 @@ def bus():
             "bus_double": bus_deck("fe2flex sample (c): the bus with a double-precision binary .frd", double=True),
             "bus_hub_clamped": bus_deck("fe2flex sample (c'): the bus with its core clamped (appendage modes "
                                         "relative to a rigid hub), double-precision .frd",
-                                        double=True, clamped=True, n_modes=12)}
+                                        double=True, clamped=True, n_modes=12),
+            "bus_expanded": bus_deck("fe2flex sample (c): the bus, ccx's default (expanded 3-D) output, "
+                                     "double precision", double=True, output_2d=False),
+            "bus_hub_clamped_expanded": bus_deck("fe2flex sample (c'): the hub-clamped bus, ccx's default "
+                                                 "(expanded 3-D) output, double precision",
+                                                 double=True, clamped=True, n_modes=12, output_2d=False)}
     for name, deck in jobs.items():
         (HERE / f"{name}.inp").write_text(deck)
     return list(jobs)
