@@ -228,3 +228,58 @@ def test_frd_without_deck_uses_its_own_elements_with_a_warning(tmp_path):
     assert any("no deck" in w and "C3D20 vs C3D20R" in w for w in r.warnings)
     with_deck, _ = extract(SAMPLES / "beam_hex20r_double.frd", origin="fe")
     np.testing.assert_allclose(m.L, with_deck.L, atol=1e-9 * np.abs(with_deck.L).max())
+
+
+# -- ccx's default (expanded 3-D) output of shells and beams ---------------------------
+from fe2flex.readers.calculix import read_calculix  # noqa: E402
+
+def test_expanded_output_is_read_as_the_deck_elements_solids():
+    fe = read_calculix(SAMPLES / "bus_expanded.frd")
+    assert fe.extra["route"] == "expanded"
+    kinds = {b.kind: b for b in fe.blocks}
+    # 8 core C3D20 + 20 S8R + 5 B32R expanded into 33 hex20; 3 point masses
+    assert len(kinds["hex20"].ids) == 33 and len(kinds["vertex"].ids) == 3
+    hx = kinds["hex20"]
+    panel = np.isin(hx.sets, ["PANEL_TOP", "PANEL_BOT"])
+    # solid densities (kg/m^3), not rho*t: the 10 mm thickness is in the geometry
+    assert np.all(hx.density[panel] == 1784.0) and np.all(hx.density[hx.sets == "BOOM"] == 2700.0)
+    assert fe.extra["element_types"][9] == "C3D20R" and fe.extra["element_types"][1] == "C3D20"
+    # the tip mass's node (2.0, 0, 0.6) is not in the .frd (expanded): one extra point there
+    tip = fe.points[kinds["vertex"].connectivity[-1, 0]]
+    assert np.allclose(tip, [2.0, 0.0, 0.6])
+    # five knots where the boom runs along the top panel's root line (make_samples.py)
+    assert len(fe.extra["knots"]) == 5
+
+
+def test_density_override_on_an_expanded_set_scales_its_mass():
+    from fe2flex.invariants import integrate
+    base = integrate(read_calculix(SAMPLES / "panel_s8r_expanded.frd")).mass
+    half = integrate(read_calculix(SAMPLES / "panel_s8r_expanded.frd", density={"PANEL": 1.35e-9})).mass
+    assert abs(base - 1.296e-3) < 1e-15 and abs(half - base / 2) < 1e-15   # t/mm^3: 600 x 400 x 2 mm
+
+
+def test_expanded_shared_shell_node_takes_the_mpc_mean_not_the_frd_value():
+    # at a panel node shared with the core the .frd writes (b + 4 m + t) / 6 of the
+    # expanded nodes; ccx's MPC ties the node to (b + t) / 2, which the reader uses
+    from fe2flex.readers.calculix_frd import read_frd
+    frd = read_frd(SAMPLES / "bus_expanded.frd")
+    fe = read_calculix(SAMPLES / "bus_expanded.frd")
+    row = {int(n): i for i, n in enumerate(fe.extra["node_ids"])}
+    k = list(frd.modes[10].node_ids).index(1)          # deck node 1: core corner, top panel root
+    # they differ by 1.1e-6 of the mode's largest displacement (enough for 1e-5 of modal mass)
+    assert np.abs(frd.modes[10].disp[k] - fe.shapes[10, row[1]]).max() > 5e-7 * np.abs(fe.shapes[10]).max()
+    col = np.flatnonzero(np.linalg.norm(fe.points - fe.points[row[1]], axis=1) < 0.0051)
+    col = [c for c in col if c != row[1]]
+    z = fe.points[col, 2]
+    b, t = col[int(np.argmin(z))], col[int(np.argmax(z))]
+    assert np.abs(fe.shapes[10, row[1]] - (fe.shapes[10, b] + fe.shapes[10, t]) / 2).max() < 1e-15
+
+
+def test_s4_expanded_into_c3d8i_is_refused():
+    # ccx expands S4 into C3D8I, whose incompatible modes the .frd does not hold
+    from fe2flex.readers import calculix_expanded as cx
+    from fe2flex.readers.calculix_inp import read_deck
+    dk = read_deck(SAMPLES / "panel_s8r_expanded.inp")
+    dk.elements = {e: ("S4", n[:4]) for e, (t, n) in dk.elements.items()}
+    with pytest.raises(ReadError, match="C3D8I.*OUTPUT=2D"):
+        cx.detect(dk, read_frd(SAMPLES / "panel_s8r_expanded.frd"), "p.frd")

@@ -96,3 +96,13 @@ def test_an_mm_t_s_deck_read_as_si_is_warned_about(tmp_path):
     r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "panel_s8r.frd"), "-o", str(tmp_path / "p.h5"),
                                  "--units", "mm-t-s"])
     assert r.exit_code == 0 and "implausible" not in r.output
+
+
+def test_extract_of_the_expanded_hub_clamped_bus_says_its_route_and_keeps_a_surface(tmp_path):
+    out = tmp_path / "hub.h5"
+    r = CliRunner().invoke(cli, ["extract", str(SAMPLES / "bus_hub_clamped_expanded.frd"), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert "expanded route" in r.output
+    m = fe2flex.load(out)
+    # the surface for pictures: the expanded solids' outer faces, panels included
+    assert m.surface is not None and m.surface.points[:, 1].max() > 2.4
