@@ -82,6 +82,8 @@ def format_summary(model: FlexModel) -> str:
         out.append(f"modes: {s['n_modes']}" + (
             f" (modal mass largest off-diagonal {s['modal_mass_largest_off_diagonal']:.2e} relative)"
             if s["n_modes"] > 1 else ""))
+        out.append("  effective-mass fractions are of the whole M and of diag(J about O): with modes of\n"
+                   "  appendages on a clamped hub they tend to the appendages' share, not to 1 (MODEL.md s2)")
         out.append("  #   freq Hz  omega rad/s   zeta    m_ii  | eff. mass fraction x y z (cum.)  | eff. inertia fraction x y z (cum.)")
         for m in s["modes"]:
             out.append(f"{m['index']:3d} {m['frequency_hz']:9.5g} {2 * np.pi * m['frequency_hz']:11.5g} {m['damping_ratio']:7.4f} {m['modal_mass']:7.4g}  | "
