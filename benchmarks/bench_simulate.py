@@ -2,31 +2,41 @@
 
     python benchmarks/bench_simulate.py [--quick]
 
-Runs (issue 4, "Speed"), each at rtol 1e-10, atol 1e-12, DOP853:
+Runs (issue 4, "Speed"), each at rtol 1e-10, atol 1e-12, DOP853, once with the
+compiled loop (fe2flex.simulation.compiled, integrator "DOP853") and once with
+scipy's solve_ivp (integrator "scipy-DOP853"):
 - the Di Gennaro spacecraft (MODEL.md section 7, sample_meshes/di_gennaro.toml's
   invariants) with the four-VSCMG pyramid instead of its reaction wheels, 100 s,
   wheels at 300 rad/s, gimbals 0 and 2 driven by a sine acceleration;
-- the bundled CalculiX spacecraft of `fe2flex demo` (12 appendage modes, four
-  VSCMGs), its 30 s slew.
+- the bundled CalculiX spacecraft of `fe2flex demo` (sample_meshes/calculix/
+  bus_hub_clamped.frd, 12 appendage modes, four VSCMGs), its slew
+  (fe2flex/data/demo/slew.toml).
 
-For each: wall time of the integration, RHS evaluations, evaluations per second of
-the whole run, and the same for the RHS alone (timed on the states of the run
-with the same inputs), and the loop's overhead = (run time / n_rhs) / (RHS time) - 1.
-The goal is an overhead below 50 %.
+For each: wall time of the integration (compilation kept out: a warm-up run
+first), RHS evaluations, evaluations per second of the whole run, and the RHS
+alone per second, timed on the run's own states and times two ways: called from
+Python (Dynamics.rhs, inputs evaluated in Python: what solve_ivp calls) and called
+from compiled code (the numba kernel with the inputs evaluated from their encoding:
+what the compiled loop calls). "loop adds" = (run time per evaluation) / (RHS time
+per evaluation) - 1, against each. The goal is below 50 %.
 """
 from __future__ import annotations
 
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from fe2flex.cli.demo import demo_inputs, demo_model, pyramid_wheels  # noqa: E402
+from fe2flex.simulation import compiled  # noqa: E402
+from fe2flex.simulation.inputs import encode_inputs  # noqa: E402
 from fe2flex.simulation.run import make_dynamics, simulate  # noqa: E402
 from fe2flex.simulation.scenario import load_scenario, scenario_from_text  # noqa: E402
 from fe2flex.spec import model_from_spec  # noqa: E402
@@ -66,50 +76,87 @@ def di_gennaro_with_pyramid():
     return replace(m, wheels=type(m.wheels).empty()).with_wheels(pyramid_wheels())
 
 
-def rhs_alone(model, scenario, traj, repeats=3):
-    """Seconds per RHS call on the run's own states (best of ``repeats``)."""
+def run_states(dyn, traj):
+    """The state vectors (nt, n) of a trajectory in dyn's layout."""
+    lay = dyn.layout
+    return np.array([lay.pack(position=traj.position[i], velocity=traj.velocity[i],
+                              quaternion=traj.quaternion[i], omega=traj.omega[i], eps=traj.eps[i],
+                              eps_dot=traj.eps_dot[i], gimbal_angle=traj.gimbal_angle[i],
+                              gimbal_rate=traj.gimbal_rate[i], wheel_speed=traj.wheel_speed[i],
+                              work=[traj.work[i]]) for i in range(traj.n_samples)])
+
+
+@njit(cache=True)
+def _sweep(coupled, kargs, nacc, enc, nu, times, Y):
+    """The compiled loop's evaluation (compiled._f) at every (time, state)."""
+    u = np.empty(nu)
+    acc = np.empty(nacc)
+    out = np.empty(Y.shape[1])
+    s = 0.0
+    for i in range(Y.shape[0]):
+        compiled._f(times[i], Y[i], np.inf, coupled, kargs, enc, u, acc, out)
+        s += out[10]
+    return s
+
+
+def rhs_alone(model, scenario, traj, repeats=5):
+    """Seconds per RHS evaluation on the run's own states, best of ``repeats``:
+    (from Python, Dynamics.rhs; from compiled code, kernel + encoded inputs)."""
     sc = scenario.fitted(model)
     dyn = make_dynamics(model, sc)
-    lay = dyn.layout
-    Y = [lay.pack(position=traj.position[i], velocity=traj.velocity[i], quaternion=traj.quaternion[i],
-                  omega=traj.omega[i], eps=traj.eps[i], eps_dot=traj.eps_dot[i],
-                  gimbal_angle=traj.gimbal_angle[i], gimbal_rate=traj.gimbal_rate[i],
-                  wheel_speed=traj.wheel_speed[i], work=[traj.work[i]]) for i in range(traj.n_samples)]
+    Y = run_states(dyn, traj)
+    args = (*compiled.loop_arguments(dyn, encode_inputs(sc, model)), traj.time, Y)
     dyn.rhs(0.0, Y[0])  # compile / warm up
-    best = np.inf
+    _sweep(*args)
+    py = nb = np.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
         for t, y in zip(traj.time, Y):
             dyn.rhs(t, y)
-        best = min(best, (time.perf_counter() - t0) / len(Y))
-    return best, dyn.backend
+        py = min(py, (time.perf_counter() - t0) / len(Y))
+        t0 = time.perf_counter()
+        for _ in range(20):
+            _sweep(*args)
+        nb = min(nb, (time.perf_counter() - t0) / (20 * len(Y)))
+    return py, nb, dyn.backend
 
 
 def bench(name, model, scenario):
-    from dataclasses import replace
-    simulate(model, replace(scenario, duration=1.0, output_step=0.5))  # warm up (numba compiles)
-    traj = simulate(model, scenario)
-    t_rhs, backend = rhs_alone(model, scenario, traj)
-    per_eval = traj.wall_time / traj.n_rhs
-    return {"name": name, "N": model.n_modes, "K": model.n_wheels, "duration": scenario.duration,
-            "backend": backend, "wall": traj.wall_time, "n_rhs": traj.n_rhs,
-            "run_per_s": traj.n_rhs / traj.wall_time, "rhs_per_s": 1.0 / t_rhs,
-            "overhead": per_eval / t_rhs - 1.0}
+    rows = []
+    for integrator in ("DOP853", "scipy-DOP853"):
+        simulate(model, replace(scenario, duration=1.0, output_step=0.5), integrator=integrator)  # warm up
+        traj = min((simulate(model, scenario, integrator=integrator) for _ in range(3)),
+                   key=lambda tr: tr.wall_time)
+        rows.append((integrator, traj))
+    t_py, t_nb, backend = rhs_alone(model, scenario, rows[0][1])
+    out = []
+    for integrator, traj in rows:
+        per_eval = traj.wall_time / traj.n_rhs
+        out.append({"name": name, "N": model.n_modes, "K": model.n_wheels, "duration": scenario.duration,
+                    "loop": traj.info["loop"], "backend": backend, "wall": traj.wall_time, "n_rhs": traj.n_rhs,
+                    "run_per_s": traj.n_rhs / traj.wall_time, "rhs_py_per_s": 1.0 / t_py,
+                    "rhs_nb_per_s": 1.0 / t_nb, "adds_py": per_eval / t_py - 1.0, "adds_nb": per_eval / t_nb - 1.0,
+                    "omega_end": traj.omega[-1]})
+    return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="10 s instead of 100 s for Di Gennaro")
     args = ap.parse_args(argv)
-    rows = [bench("Di Gennaro + 4 VSCMGs", di_gennaro_with_pyramid(),
-                  scenario_from_text(DG_SCENARIO.format(duration=10.0 if args.quick else 100.0)))]
+    rows = bench("Di Gennaro + 4 VSCMGs", di_gennaro_with_pyramid(),
+                 scenario_from_text(DG_SCENARIO.format(duration=10.0 if args.quick else 100.0)))
     frd, slew = demo_inputs()
-    rows.append(bench("CalculiX bus (demo) + 4 VSCMGs", demo_model(frd), load_scenario(slew)))
-    print(f"{'run':<32} {'N':>3} {'K':>2} {'T s':>6} {'backend':>7} {'wall s':>8} {'n_rhs':>8} "
-          f"{'run eval/s':>11} {'RHS eval/s':>11} {'loop adds':>10}")
+    rows += bench("CalculiX bus (demo) + 4 VSCMGs", demo_model(frd), load_scenario(slew))
+    print("RHS alone: from Python = Dynamics.rhs (what solve_ivp calls); compiled = the numba kernel with the "
+          "encoded inputs (what the compiled loop calls)")
+    print("loop adds = (run wall / n_rhs) / (RHS alone per call) - 1")
+    print(f"{'run':<31} {'N':>3} {'K':>2} {'T s':>5} {'loop':>8} {'wall s':>7} {'n_rhs':>7} {'run eval/s':>10} "
+          f"{'RHS/s py':>9} {'RHS/s nb':>9} {'adds vs py':>10} {'adds vs nb':>10}")
     for r in rows:
-        print(f"{r['name']:<32} {r['N']:>3} {r['K']:>2} {r['duration']:>6.0f} {r['backend']:>7} {r['wall']:>8.3f} "
-              f"{r['n_rhs']:>8d} {r['run_per_s']:>11.3g} {r['rhs_per_s']:>11.3g} {100 * r['overhead']:>9.0f}%")
+        print(f"{r['name']:<31} {r['N']:>3} {r['K']:>2} {r['duration']:>5.0f} {r['loop']:>8} {r['wall']:>7.3f} "
+              f"{r['n_rhs']:>7d} {r['run_per_s']:>10.3g} {r['rhs_py_per_s']:>9.3g} {r['rhs_nb_per_s']:>9.3g} "
+              f"{100 * r['adds_py']:>9.0f}% {100 * r['adds_nb']:>9.0f}%")
     return rows
 
 

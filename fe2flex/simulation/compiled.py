@@ -53,6 +53,14 @@ STATUS_MESSAGES = {STEP_TOO_SMALL: "Required step size is less than spacing betw
 SUCCESS_MESSAGE = "The solver successfully reached the end of the integration interval."
 
 
+def loop_arguments(dyn, enc) -> tuple:
+    """(coupled, kargs, nacc, enc arrays, nu): the leading arguments of run_dop853
+    and evaluate for the Dynamics ``dyn`` (numba backend) and its scenario's
+    EncodedInputs ``enc``."""
+    kernel, kargs, nacc = dyn.compiled_rhs()
+    return kernel is coupled_kernel, kargs, nacc, enc.arrays(), enc.size
+
+
 # -- inputs --------------------------------------------------------------------
 @njit(cache=True)
 def profile_value(t, kind, start, count, params):
@@ -110,6 +118,17 @@ def _f(t, y, t_clamp, coupled, kargs, enc, u, acc, out):
         coupled_kernel(y, u, ints, small, vecs, L, S, G6, P3, H6, minv, mmat, kmat, cmat, XL, out, acc)
     else:
         explicit_kernel(y, u, ints, small, vecs, L, S, G6, P3, H6, minv, mmat, kmat, cmat, XL, out, acc)
+
+
+@njit(cache=True)
+def evaluate(coupled, kargs, nacc, enc, nu, t, y):
+    """(dy/dt, acc) at (t, y) as the loop evaluates them (inputs at t, no clamp):
+    acc = [a, omegadot, epsddot, gammaddot, Omegadot, gimbal_torque, spin_torque]."""
+    u = np.empty(nu)
+    acc = np.empty(nacc)
+    out = np.empty(y.shape[0])
+    _f(t, y, np.inf, coupled, kargs, enc, u, acc, out)
+    return out, acc
 
 
 @njit(cache=True)

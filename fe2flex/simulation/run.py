@@ -64,15 +64,13 @@ def _integrate_compiled(dyn, enc, y0, times, breaks, scenario):
     """As _integrate, with compiled.run_dop853; (Y, nfev, messages, steps) with
     steps = (accepted, rejected)."""
     from . import compiled
-    kernel, kargs, nacc = dyn.compiled_rhs()
-    coupled = kernel is compiled.coupled_kernel
     edges = np.concatenate([[0.0], breaks, [scenario.duration]])
     y0 = np.ascontiguousarray(y0, dtype=float)
-    times = np.ascontiguousarray(times, dtype=float)
     Y = np.empty((len(times), len(y0)))
     Y[0] = y0
-    status, t, nfev, n_acc, n_rej = compiled.run_dop853(coupled, kargs, nacc, enc.arrays(), enc.size, y0, edges,
-                                                         times, float(scenario.rtol), float(scenario.atol), Y)
+    status, t, nfev, n_acc, n_rej = compiled.run_dop853(
+        *compiled.loop_arguments(dyn, enc), y0, edges, np.ascontiguousarray(times, dtype=float),
+        float(scenario.rtol), float(scenario.atol), Y)
     if status != compiled.OK:
         what = compiled.STATUS_MESSAGES[status]
         raise SimulationError(f"{what} at t = {t:.6g} s" if status == compiled.NOT_FINITE
@@ -84,10 +82,9 @@ def warm_up_compiled(dyn, enc, y0) -> None:
     """Load (or compile, the first time) the compiled loop for these argument types,
     with a run of no segment, so that the timed run measures integration only."""
     from . import compiled
-    kernel, kargs, nacc = dyn.compiled_rhs()
     y0 = np.ascontiguousarray(y0, dtype=float)
-    compiled.run_dop853(kernel is compiled.coupled_kernel, kargs, nacc, enc.arrays(), enc.size, y0,
-                        np.zeros(1), np.zeros(1), 1e-6, 1e-9, np.empty((1, len(y0))))
+    compiled.run_dop853(*compiled.loop_arguments(dyn, enc), y0, np.zeros(1), np.zeros(1), 1e-6, 1e-9,
+                        np.empty((1, len(y0))))
 
 
 def _integrate(fun, y0, times, breaks, scenario, method):
@@ -116,7 +113,7 @@ def _integrate(fun, y0, times, breaks, scenario, method):
             messages.append(str(sol.message))
         Y[filled:filled + sel.size] = sol.y[:, :sel.size].T
         filled += sel.size
-        y = sol.y[:, -1]
+        y = np.ascontiguousarray(sol.y[:, -1])    # a column: one kernel signature, not two
         if not np.all(np.isfinite(y)):
             raise SimulationError(f"non-finite state at t = {b:.6g} s")
     return Y, nfev, messages
