@@ -44,6 +44,8 @@ E3 = np.ascontiguousarray(_dop.E3, dtype=float)  # (13,)
 E5 = np.ascontiguousarray(_dop.E5, dtype=float)  # (13,)
 D = np.ascontiguousarray(_dop.D, dtype=float)   # (4, 16)
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+#: the smallest rtol solve_ivp accepts (it raises smaller ones to this)
+RTOL_FLOOR = 100 * np.finfo(float).eps
 ERROR_EXPONENT = -1.0 / 8.0                 # -1 / (error estimator order 7 + 1)
 
 #: status codes of run_dop853

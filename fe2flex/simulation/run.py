@@ -68,14 +68,19 @@ def _integrate_compiled(dyn, enc, y0, times, breaks, scenario):
     y0 = np.ascontiguousarray(y0, dtype=float)
     Y = np.empty((len(times), len(y0)))
     Y[0] = y0
+    messages = []
+    rtol = float(scenario.rtol)
+    if rtol < compiled.RTOL_FLOOR:      # as solve_ivp does (with a warning)
+        messages.append(f"rtol {rtol:g} is too small, raised to {compiled.RTOL_FLOOR:g}")
+        rtol = compiled.RTOL_FLOOR
     status, t, nfev, n_acc, n_rej = compiled.run_dop853(
         *compiled.loop_arguments(dyn, enc), y0, edges, np.ascontiguousarray(times, dtype=float),
-        float(scenario.rtol), float(scenario.atol), Y)
+        rtol, float(scenario.atol), Y)
     if status != compiled.OK:
         what = compiled.STATUS_MESSAGES[status]
         raise SimulationError(f"{what} at t = {t:.6g} s" if status == compiled.NOT_FINITE
                               else f"integration failed at t = {t:.6g} s: {what}")
-    return Y, int(nfev), [compiled.SUCCESS_MESSAGE], (int(n_acc), int(n_rej))
+    return Y, int(nfev), messages + [compiled.SUCCESS_MESSAGE], (int(n_acc), int(n_rej))
 
 
 def warm_up_compiled(dyn, enc, y0) -> None:
