@@ -76,7 +76,7 @@ def format_report(report: dict) -> str:
                 lines.append(f"  {row['hypotheses']:<15} not run: {row['error']}")
             else:
                 lines.append(f"  {row['hypotheses']:<15} {row['omega_error']:16.3e} {row['omega_relative']:10.3e} "
-                             f"{row['attitude_error']:13.3e}")
+                             f"{row['attitude_error']:13.3e}" + (f"  ({row['note']})" if row.get("note") else ""))
     for w in report.get("notes", []):
         lines.append(f"note: {w}")
     for w in report["warnings"]:

@@ -10,8 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from dataclasses import replace
+
 from ..errors import Fe2flexError, ScenarioError
-from .run import simulate
+from .profiles import Table
+from .run import make_dynamics, simulate
+from .scenario import InputSpec
 
 
 def quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -91,22 +95,93 @@ def truncation_study(model, scenario, counts, reference=None) -> list[dict]:
     return rows
 
 
+#: hypotheses with no wheel dynamics at all (MODEL.md section 7, eqs. 9-10): the
+#: comparison drives them with the torque the full run's wheels put on the platform
+WHEEL_LESS = ("singh", "larson-likins")
+
+
+def wheel_reaction_torque(model, scenario, traj) -> np.ndarray:
+    """The torque (nt, 3), N m, body components, that the wheel cluster exerts on
+    the rest of the spacecraft along a run ``traj`` of the full model: what a
+    model with the wheels frozen at their initial state (inertia J + sum_j
+    I_j(gamma_j(0)), no wheel momentum: Singh's and Larson-Likins') needs as
+    external torque to feel the same actuators. With h_c = sum_j [(I_j(gamma_j)
+    - I_j(gamma_j(0))) omega + Yg_j gammadot_j g_j + Iws_j Omega_j s_j], the part
+    of the angular momentum about O (MODEL.md section 6) those models lack, the
+    torque is -(dh_c/dt + omega x h_c); dh_c/dt is exact at each sample, from the
+    accelerations of the full dynamics (MODEL.md sections 1 and 4)."""
+    w = model.wheels
+    dyn = make_dynamics(model, scenario, hypotheses="full")
+    lay = dyn.layout
+    g, s0, t0 = w.gimbal_axis, w.spin_axis, w.transverse_axis
+
+    def axes(gamma):
+        c, sn = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
+        return c * s0 + sn * t0, -sn * s0 + c * t0
+
+    def inertia(s, t):
+        return (np.einsum("j,ja,jb->ab", w.Yg, g, g) + np.einsum("j,ja,jb->ab", w.Ys, s, s)
+                + np.einsum("j,ja,jb->ab", w.Yt, t, t))
+
+    I0 = inertia(*axes(traj.gimbal_angle[0]))
+    out = np.zeros((traj.n_samples, 3))
+    for n, time in enumerate(traj.time):
+        y = lay.pack(**{k: getattr(traj, k)[n] for k in traj.STATE_FIELDS}, work=np.zeros(1))
+        acc = dyn.accelerations(time, y)
+        om, gam, gd, Om = traj.omega[n], traj.gimbal_angle[n], traj.gimbal_rate[n], traj.wheel_speed[n]
+        s, t = axes(gam)
+        dI = ((w.Ys - w.Yt) * gd)[:, None, None] * (t[:, :, None] * s[:, None, :] + s[:, :, None] * t[:, None, :])
+        hc = (inertia(s, t) - I0) @ om + (w.Yg * gd) @ g + (w.Iws * Om) @ s
+        hc_dot = (dI.sum(0) @ om + (inertia(s, t) - I0) @ acc["omegadot"] + (w.Yg * acc["gammaddot"]) @ g
+                  + (w.Iws * acc["Omegadot"]) @ s + (w.Iws * Om * gd) @ t)
+        out[n] = -(hc_dot + np.cross(om, hc))
+    return out
+
+
+def _with_torque_history(scenario, times, torque):
+    """``scenario`` plus external torques following ``torque`` (nt, 3) linearly
+    between the sample ``times``, its wheel inputs removed (the wheels are frozen)."""
+    inputs = [i for i in scenario.inputs if i.target != "wheel"]
+    for axis in range(3):
+        inputs.append(InputSpec(number=len(inputs) + 1, target="load", load="torque", units="N m",
+                                direction=np.eye(3)[axis],
+                                profile=Table(tuple(map(float, times)), tuple(map(float, torque[:, axis])))))
+    return replace(scenario, inputs=tuple(inputs))
+
+
 def hypothesis_comparison(model, scenario, hypotheses, reference=None) -> list[dict]:
     """Each hypothesis of MODEL.md section 7 run on the scenario against the full
-    model (``reference``, computed when not given). A hypothesis the model does not
-    fit gives a row with ``error`` (the message) instead of figures."""
+    model (``reference``, computed when not given). The wheel-less ones (Singh,
+    Larson-Likins) are driven by the torque the full run's wheels exert on the
+    platform (``wheel_reaction_torque``), so that they are compared on their
+    structural and gyroscopic simplifications, not on a missing actuator; their
+    rows say so in ``note``. A hypothesis the model does not fit gives a row with
+    ``error`` (the message) instead of figures."""
     sc = scenario.fitted(model)
     ref = reference if reference is not None else simulate(model, sc, hypotheses="full")
+    torque = None
     rows = []
     for h in hypotheses:
+        note = None
+        run_sc = sc
+        if h in WHEEL_LESS and model.n_wheels:
+            if torque is None:
+                torque = wheel_reaction_torque(model, sc, ref)
+            run_sc = _with_torque_history(sc, ref.time, torque)
+            note = "wheels replaced by the torque they exert on the platform in the full run"
+        elif h == "di-gennaro" and (any(i.target == "wheel" and i.axis == "gimbal" for i in sc.inputs)
+                                    or np.any(sc.initial["gimbal_rate"] != 0)):
+            note = "its gimbals are locked: the gimbal motion this scenario drives is not in it"
         if h == "full":
             traj = ref
         else:
             try:
-                traj = simulate(model, sc, hypotheses=h)
+                traj = simulate(model, run_sc, hypotheses=h)
             except Fe2flexError as e:
                 rows.append({"hypotheses": h, "error": str(e)})
                 continue
-        rows.append({"hypotheses": h, **response_error(traj, ref), "n_rhs": traj.n_rhs,
-                     "wall_time": traj.wall_time})
+        row = {"hypotheses": h, **response_error(traj, ref), "n_rhs": traj.n_rhs, "wall_time": traj.wall_time}
+        if note:
+            row["note"] = note
+        rows.append(row)
     return rows
