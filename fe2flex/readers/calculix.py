@@ -150,13 +150,8 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
                             f"has no section and no density was given")
         rho = _element_density(dk, eid, etype, sec, _override(rho_o, eid, members),
                                _override(t_o, eid, members), _override(a_o, eid, members), deck_path)
-        g = groups.setdefault(kind, ([], [], [], []))
-        g[0].append(conn)
-        g[1].append(rho)
-        g[2].append(eid)
-        g[3].append(dk.element_set.get(eid, ""))
-    blocks = [CellBlock(k, np.array(c), np.array(d), np.array(i), np.array(s, dtype=object))
-              for k, (c, d, i, s) in groups.items()]
+        _add_cell(groups, kind, conn, rho, eid, dk.element_set.get(eid, ""))
+    blocks = _cell_blocks(groups)
 
     # mode shapes at the used nodes
     n = len(used)
@@ -266,13 +261,8 @@ def _read_expanded(path, frd, dk, deck_path, rho_o, members, section_of, warning
                                 f"has no section and no density was given")
             dens = _element_density(dk, eid, etype, sec, rho, None, None, deck_path)
             types[eid] = etype
-        g = groups.setdefault(kind, ([], [], [], []))
-        g[0].append(conn)
-        g[1].append(dens)
-        g[2].append(eid)
-        g[3].append(dk.element_set.get(eid, ""))
-    blocks = [CellBlock(k, np.array(c), np.array(d), np.array(i), np.array(s, dtype=object))
-              for k, (c, d, i, s) in groups.items()]
+        _add_cell(groups, kind, conn, dens, eid, dk.element_set.get(eid, ""))
+    blocks = _cell_blocks(groups)
 
     shapes = np.concatenate([_mode_shapes(path, frd, ids), np.zeros((len(frd.modes), len(extra_nodes), 3))],
                             axis=1)
@@ -395,3 +385,18 @@ def _register():
 
 
 _register()
+
+
+def _add_cell(groups: dict, kind: str, conn, density: float, eid: int, elset: str) -> None:
+    """Collect one element into the per-kind lists (connectivity, density, id, set)."""
+    g = groups.setdefault(kind, ([], [], [], []))
+    g[0].append(conn)
+    g[1].append(density)
+    g[2].append(eid)
+    g[3].append(elset)
+
+
+def _cell_blocks(groups: dict) -> list:
+    """The collected elements as one CellBlock per kind."""
+    return [CellBlock(k, np.array(c), np.array(d), np.array(i), np.array(s, dtype=object))
+            for k, (c, d, i, s) in groups.items()]
