@@ -68,7 +68,7 @@ def physics_problems(d: dict) -> list[str]:
     G = get("/modes/G")
     if G is not None:
         for i in range(G.shape[0]):
-            if not _symmetric(f"/modes/G", G[i], f"G[{i}]", p):
+            if not _symmetric("/modes/G", G[i], f"G[{i}]", p):
                 break
     P = get("/modes/P")
     if P is not None and P.size:

@@ -1,0 +1,180 @@
+"""How fe2flex's figures compare with CalculiX's own (the .dat beside the .frd):
+ccx's mass rules, its participation-factor convention (unconstrained dofs only,
+rotations about the FE origin, its rigid vectors at MPC-tied nodes), EMAS totals.
+
+fe2flex's model uses exact quadrature; these functions reproduce what ccx printed,
+so each run can report how the two agree (issue: "a free cross-check for the user").
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .fem.geometry import element_mass_matrices
+from .fem.mass import apply_mass
+from .fem.mesh import CellBlock, FEModes
+from .fem.quadrature import gauss_hex, gauss_line, gauss_quad, tetrahedron_rule, triangle_rule, wedge_rule
+from .invariants import integrate
+from .model import FlexModel
+
+
+#: ccx 2.20 integrates the mass at the stiffness's Gauss points (e_c3d.f: one loop
+#: over mint3d for both). Shells and beams are expanded into solids through the
+#: thickness / section; for a translational field the mass over the thickness or
+#: section is rho t (rho A) times the in-plane (axial) product at the expanded
+#: solid's in-plane (axial) points. Where that rule is not fe2flex's exact one:
+#: deck type -> the rule on fe2flex's reference cell of the deck element's kind.
+_CCX_RULES = {
+    "C3D20R": lambda: gauss_hex(2),          # 2x2x2 (checked: modal mass = I to 1e-14)
+    "C3D10": lambda: tetrahedron_rule(2),    # 4 points (checked likewise)
+    "S8R": lambda: gauss_quad(2),            # -> C3D20R: 2x2 in-plane (checked on a 3-D output run)
+    "S6": lambda: triangle_rule(2),          # -> C3D15: 3 x 3 points, 3 in-plane
+    "S3": lambda: triangle_rule(1),          # -> C3D6: 1 x 2 points, 1 in-plane
+    "C3D15": lambda: wedge_rule(2, 3),       # 9 points (gauss3d8)
+    "C3D6": lambda: wedge_rule(1, 2),        # 2 points (gauss3d7)
+    "B32R": lambda: gauss_line(2),           # -> C3D20R(B): 2 axial points (beamintscheme.f)
+}
+
+
+def _ccx_rule(etype: str):
+    """The mass rule ccx 2.20 uses for deck element type ``etype`` where it is not
+    fe2flex's exact one (see _CCX_RULES), else None."""
+    make = _CCX_RULES.get(etype)
+    return None if make is None else make()
+
+
+def mass_times(fe: FEModes, Z: np.ndarray, solver_rules: bool = False) -> np.ndarray:
+    """Ms Z (n, k) for nodal fields Z (n, k): the consistent scalar mass matrix of
+    fe.invariants' quadrature applied to arbitrary nodal vectors (kg x Z's units).
+    solver_rules: integrate each cell with ccx's own mass rule for its deck type
+    (fe.extra["element_types"], _CCX_RULES), to reproduce ccx's printed figures."""
+    Z = np.ascontiguousarray(Z, dtype=float)
+    Y = np.zeros_like(Z)
+    types = (fe.extra or {}).get("element_types", {}) if solver_rules else {}
+    for b in fe.blocks:
+        names = np.array([types.get(int(e), "") for e in b.ids]) if types else np.full(len(b.ids), "")
+        for name in np.unique(names):
+            sel = names == name
+            conn = np.ascontiguousarray(b.connectivity[sel])
+            Me = element_mass_matrices(b.kind, fe.points[conn], b.density[sel], b.ids[sel],
+                                       rule=_ccx_rule(name) if name else None)
+            apply_mass(conn, Me, Z, Y)
+    return Y
+
+
+def _subset(fe: FEModes, ids: set) -> FEModes:
+    """The cells whose element ids are in ``ids``, with no modes (for mass checks)."""
+    blocks = []
+    for b in fe.blocks:
+        keep = np.isin(b.ids, list(ids))
+        if keep.any():
+            blocks.append(CellBlock(b.kind, b.connectivity[keep], b.density[keep], b.ids[keep],
+                                    b.sets[keep], None if b.inertia is None else b.inertia[keep]))
+    return FEModes(fe.points, blocks, np.zeros((0, fe.points.shape[0], 3)), np.zeros(0), source=fe.source)
+
+
+def ccx_participation(fe: FEModes, scale=None, with_modal_mass: bool = False):
+    """Participation factors in CalculiX's convention (N,3) and (N,3): z^T M x_j over
+    the unconstrained dofs only, z the unit translations and the rotations e x r
+    about the FE coordinate origin (fe.constrained marks the *BOUNDARY dofs), with
+    ccx's own mass rules (mass_times(..., solver_rules=True)).
+    In SI for an SI fe (kg^1/2 and kg^1/2 m for mass-normalised modes).
+    with_modal_mass: also return the modal mass matrix (N,N) in ccx's mass, which
+    is the identity for ccx's mass-normalised modes up to what the .frd loses."""
+    N, n = fe.n_modes, fe.points.shape[0]
+    Phi = fe.shapes.transpose(1, 0, 2).reshape(n, 3 * N)
+    Y = mass_times(fe, Phi, solver_rules=True).reshape(n, N, 3)           # (Ms phi_j) per node, per direction
+    Zt, Zr = ccx_rigid_vectors(fe)
+    L = np.einsum("nca,nja->jc", Zt, Y)
+    S = np.einsum("nca,nja->jc", Zr, Y)
+    s = np.ones(N) if scale is None else np.asarray(scale, dtype=float)
+    L, S = L * s[:, None], S * s[:, None]
+    if not with_modal_mass:
+        return L, S
+    m = np.einsum("nia,nja->ij", fe.shapes.transpose(1, 0, 2), Y) * np.outer(s, s)
+    return L, S, m
+
+
+def ccx_rigid_vectors(fe: FEModes):
+    """ccx's unit rigid-body vectors per node (effectivemodalmass.f): Zt (n,3,3),
+    Zt[k, a] the vector at node k for "translation along a", and Zr (n,3,3) for
+    "rotation about axis a through the FE origin" (m): e_a and e_a x r_k on the free
+    dofs, zero on the constrained ones, and what the reader says ccx puts at the
+    nodes it ties by MPCs (fe.extra["ccx_z"]: rows, Zt rows, Zr rows)."""
+    n = fe.points.shape[0]
+    free = np.ones((n, 3)) if fe.constrained is None else (~fe.constrained).astype(float)
+    E = np.eye(3)
+    Zt = E[None, :, :] * free[:, None, :]
+    Zr = np.cross(E[None, :, :], fe.points[:, None, :]) * free[:, None, :]
+    over = (fe.extra or {}).get("ccx_z")
+    if over is not None:
+        rows, t, r = over
+        keep = free[rows][:, None, :]
+        Zt[rows], Zr[rows] = t * keep, r * keep
+    return Zt, Zr
+
+
+
+
+def crosscheck(fe: FEModes, full: FlexModel, scale, s_mass: float, s_len: float, cc: dict,
+               convention: dict) -> None:
+    """Fill ``cc`` {name: (fe2flex, solver, relative difference)} and ``convention``
+    (the ccx-convention arrays) from the solver's .dat attached to ``fe``: EMAS mass
+    and centre of gravity per set, participation factors in ccx's convention, the
+    modal mass in ccx's mass rules, the total effective mass. ``full`` is the model
+    of all modes about the FE origin; ``scale`` the per-mode factors applied to the
+    shapes; s_mass, s_len the input-to-SI factors of mass and length."""
+    dat = fe.extra.get("dat") if fe.extra else None
+    if dat is None:
+        return
+    # EMAS: mass, centre of gravity, second moments of the set ccx printed them for
+    elsets = fe.extra.get("elsets", {})
+    for name, e in dat.emas.items():
+        ids = set(elsets.get(name, ()))
+        if not ids:
+            continue
+        inv = integrate(_subset(fe, ids))
+        m = inv.mass
+        cc[f"EMAS {name} mass kg"] = (m, e["mass"] * s_mass, _rel(m, e["mass"] * s_mass))
+        if "cog" in e:
+            cog = inv.first_moment / m
+            ref = e["cog"] * s_len
+            size = np.ptp(fe.points, axis=0).max()
+            cc[f"EMAS {name} centre of gravity m"] = (None, None, float(np.abs(cog - ref).max() / size))
+            convention.setdefault("emas", {})[name] = dict(mass=m, cog=cog, ref_mass=e["mass"] * s_mass,
+                                                                     ref_cog=ref)
+    if dat.participation is None:
+        return
+    L, S, m_ccx = ccx_participation(fe, scale, with_modal_mass=True)
+    s_part = np.sqrt(s_mass)
+    refL = dat.participation[:, :3] * s_part
+    refS = dat.participation[:, 3:] * s_part * s_len
+    pos = {int(n): i for i, n in enumerate(dat.mode_numbers)}
+    rows = [(i, pos[int(n)]) for i, n in enumerate(fe.mode_numbers) if int(n) in pos]
+    if not rows:
+        return
+    a, b = np.array(rows).T
+    convention.update(L=L[a], S=S[a], ref_L=refL[b], ref_S=refS[b], mode_numbers=fe.mode_numbers[a],
+                                 modal_mass=m_ccx[np.ix_(a, a)], modal_mass_exact=full.modal_mass[np.ix_(a, a)])
+    if (fe.extra or {}).get("mass_normalised"):
+        dev = float(np.abs(m_ccx[np.ix_(a, a)] - np.eye(a.size)).max())
+        cc["modal mass in ccx's mass rules: max |m - I|"] = (None, None, dev)
+    cc["participation L (ccx convention)"] = (None, None, _relmat(L[a], refL[b]))
+    cc["participation S about FE origin (ccx conv.)"] = (None, None, _relmat(S[a], refS[b]))
+    # the whole-body figures (equal to ccx's for a free-free model)
+    cc["participation L (whole body)"] = (None, None, _relmat(full.L[a], refL[b]))
+    if dat.total_effective_mass is not None:
+        # ccx's "total effective mass": z^T M z with z its unit translation vectors
+        Zt, _ = ccx_rigid_vectors(fe)
+        Zflat = Zt.reshape(fe.points.shape[0], 9)
+        MZ = mass_times(fe, Zflat, solver_rules=True).reshape(-1, 3, 3)
+        Mf = np.einsum("nca,nca->c", Zt, MZ)
+        ref = dat.total_effective_mass[:3] * s_mass
+        cc["total effective mass (free dofs) kg"] = (float(Mf[0]), float(ref[0]), _relmat(Mf, ref))
+
+
+def _rel(a, b) -> float:
+    return float(abs(a - b) / max(abs(b), 1e-300))
+
+
+def _relmat(a, b) -> float:
+    return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
