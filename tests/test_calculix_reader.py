@@ -65,19 +65,32 @@ def _break(tmp_path, job, edit, name=None):
     return d / f"{name or job}.frd"
 
 
-@pytest.mark.parametrize("edit,message", [
+BAD_EDITS = [
     (lambda i, f: (i.replace("*DENSITY\n7850.\n", ""), f), "no density for element set BEAM"),
     (lambda i, f: (i, f[: len(f) // 2]), "truncated .frd"),
     (lambda i, f: (i, f.replace(b"  DISP  ", b"  STRESS")), "no modes found"),
     (lambda i, f: (i, f.replace(b" -1         5 ", b" -1         5        nan", 1)), "node 5"),
     (lambda i, f: (i.replace("TYPE=C3D20R", "TYPE=C3D27Q"), f), "unknown element type 'C3D27Q'"),
     (lambda i, f: (i.replace("TYPE=C3D20R", "TYPE=C3D8I"), f), "internal"),
-])
+]
+BAD_IDS = ["no-density", "truncated", "no-modes", "nan", "unknown-type", "c3d8i"]
+
+
+@pytest.mark.parametrize("edit,message", BAD_EDITS, ids=BAD_IDS)
 def test_bad_input_is_one_line_naming_what_and_where(tmp_path, edit, message):
     path = _break(tmp_path, "beam_hex20r", edit)
     with pytest.raises(ReadError) as e:
         read(path)
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("edit,message", BAD_EDITS, ids=BAD_IDS)
+def test_bad_input_at_the_command_line_exits_1_with_one_line_and_no_file(tmp_path, edit, message):
+    from cli_helpers import assert_one_line_error, run
+    path = _break(tmp_path, "beam_hex20r", edit)
+    out = tmp_path / "out.h5"
+    assert_one_line_error(run("extract", path, "-o", out), message)
+    assert not out.exists() and not any(p.name.startswith(".out.h5") for p in tmp_path.iterdir())
 
 
 @pytest.mark.skipif(shutil.which("ccx") is None, reason="CalculiX ccx is not installed")
