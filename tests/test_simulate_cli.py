@@ -131,3 +131,19 @@ def test_external_torque_makes_the_momentum_checks_not_apply(model_file, tmp_pat
     checks = {c["name"]: c for c in json.loads(rp.read_text())["checks"]}
     assert checks["angular_momentum"]["applies"] is False and checks["angular_momentum"]["drift"] > 1e-3
     assert checks["energy"]["applies"] is True and checks["energy"]["passed"] is True
+
+
+@pytest.mark.parametrize("integrator", ["DOP853", "scipy-DOP853"])
+def test_a_run_that_blows_up_is_one_line_on_either_integrator(integrator, tmp_path):
+    # a torque of 1e305 N m overflows the state within the first step: the run
+    # fails, and says so in one line (no numpy warnings, no traceback), exit 1
+    from pathlib import Path
+    model = tmp_path / "p.h5"
+    pyramid = Path(__file__).resolve().parents[1] / "sample_meshes" / "vscmg_pyramid.toml"
+    assert run("build", pyramid, "-o", model, "-q").exit_code == 0
+    sc = tmp_path / "blow.toml"
+    sc.write_text(f'[simulation]\nduration = 10\nintegrator = "{integrator}"\n'
+                  '[[input]]\nload = "torque"\ndirection = [1.0, 0.0, 0.0]\nvalue = 1e305\n')
+    states = tmp_path / "s.h5"
+    assert_one_line_error(run("simulate", model, "-s", sc, "--states", states), "integration failed at t = 0 s")
+    assert not states.exists()

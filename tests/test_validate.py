@@ -136,3 +136,20 @@ def _missing(tmp_path, good):
 def test_a_file_that_is_not_a_model_is_one_line_and_exit_1(command, maker, tmp_path, good):
     path, fragments = maker(tmp_path, good)
     assert_one_line_error(run(command, path), *fragments, code=1)
+
+
+def test_a_defect_inside_fe2flex_is_one_line_with_exit_3(good, monkeypatch):
+    # a bug (here: a checker that divides by zero) must not print a traceback at
+    # the command line either; FE2FLEX_DEBUG=1 brings it back for developers
+    import fe2flex.validation as validation
+    from fe2flex.cli.main import EXIT_INTERNAL
+
+    def broken(path):
+        return 1 / 0
+    monkeypatch.setattr(validation, "validate_file", broken)
+    import fe2flex.cli.validate as cmd
+    monkeypatch.setattr(cmd, "validate_file", broken)
+    r = run("validate", good)
+    assert r.exit_code == EXIT_INTERNAL
+    assert r.stderr.strip().startswith("fe2flex: internal error: ZeroDivisionError")
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -2,6 +2,7 @@
 non-zero exit here, at the edge (STYLE.md: the library raises, the CLI decides)."""
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -11,6 +12,7 @@ from ..errors import Fe2flexError
 #: exit codes, pinned in tests
 EXIT_ERROR = 1      # bad input: a file, a spec, an option value
 EXIT_INVALID = 2    # `validate` found problems; `simulate --check` failed a threshold
+EXIT_INTERNAL = 3   # a defect in fe2flex itself (FE2FLEX_DEBUG=1 shows the traceback)
 
 
 class Fe2flexGroup(click.Group):
@@ -29,6 +31,14 @@ class Fe2flexGroup(click.Group):
         except MemoryError:
             click.echo("fe2flex: error: out of memory", err=True)
             ctx.exit(EXIT_ERROR)
+        except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit, KeyboardInterrupt):
+            raise
+        except Exception as e:  # a bug, not bad input: still one line, unless debugging
+            if os.environ.get("FE2FLEX_DEBUG"):
+                raise
+            click.echo(f"fe2flex: internal error: {type(e).__name__}: {e} "
+                       "(a defect in fe2flex; FE2FLEX_DEBUG=1 shows where)", err=True)
+            ctx.exit(EXIT_INTERNAL)
 
 
 @click.group(cls=Fe2flexGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -64,7 +64,7 @@ def loop_arguments(dyn, enc) -> tuple:
 
 
 # -- inputs --------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def profile_value(t, kind, start, count, params):
     """u(t) of one profile from its code and parameters, with exactly the
     arithmetic of profiles.py (same operations in the same order)."""
@@ -99,7 +99,7 @@ def profile_value(t, kind, start, count, params):
     return p[n + i] + (p[n + i + 1] - p[n + i]) * (t - p[i]) / (p[i + 1] - p[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def input_vector(t, kind, start, count, params, prof, slot, weight, u):
     """Fill u (the kernel's input vector) at time t from an EncodedInputs' arrays."""
     for i in range(u.shape[0]):
@@ -110,7 +110,7 @@ def input_vector(t, kind, start, count, params, prof, slot, weight, u):
 
 
 # -- the loop ------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _f(t, y, t_clamp, coupled, kargs, enc, u, acc, out):
     """out = dy/dt at (t, y), the inputs evaluated at min(t, t_clamp)."""
     kind, start, count, params, prof, slot, weight = enc
@@ -122,7 +122,7 @@ def _f(t, y, t_clamp, coupled, kargs, enc, u, acc, out):
         explicit_kernel(y, u, ints, small, vecs, L, S, G6, P3, H6, minv, mmat, kmat, cmat, XL, out, acc)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def evaluate(coupled, kargs, nacc, enc, nu, t, y):
     """(dy/dt, acc) at (t, y) as the loop evaluates them (inputs at t, no clamp):
     acc = [a, omegadot, epsddot, gammaddot, Omegadot, gimbal_torque, spin_torque]."""
@@ -133,7 +133,7 @@ def evaluate(coupled, kargs, nacc, enc, nu, t, y):
     return out, acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rms(x, scale):
     s = 0.0
     for i in range(x.shape[0]):
@@ -142,7 +142,7 @@ def _rms(x, scale):
     return math.sqrt(s) / math.sqrt(x.shape[0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, kargs, enc, u, acc, y1, f1, scale):
     """scipy's select_initial_step (Hairer's starting step, order 7 estimator)."""
     n = y0.shape[0]
@@ -166,7 +166,7 @@ def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, kargs, enc,
     return min(100 * h0, h1, interval)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _error_norm(K, h, scale):
     """DOP853's error norm: |h| |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n), RMS-scaled."""
     n = scale.shape[0]
@@ -190,7 +190,7 @@ def _error_norm(K, h, scale):
     return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * n)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stage(K, s, rows, y, t, h, t_clamp, coupled, kargs, enc, u, acc, ytmp):
     """K[s] = f(t + C[s] h, y + h sum_j A[s, j] K[j]) over the first ``rows`` stages."""
     n = y.shape[0]
@@ -202,7 +202,7 @@ def _stage(K, s, rows, y, t, h, t_clamp, coupled, kargs, enc, u, acc, ytmp):
     _f(t + C[s] * h, ytmp, t_clamp, coupled, kargs, enc, u, acc, K[s])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense(K, F, y_old, y_new, t_old, h, t_clamp, coupled, kargs, enc, u, acc, ytmp):
     """The interpolant's coefficients F (7, n) of the last step (three more stages)."""
     n = y_old.shape[0]
@@ -220,7 +220,7 @@ def _dense(K, F, y_old, y_new, t_old, h, t_clamp, coupled, kargs, enc, u, acc, y
             F[3 + r, i] = h * d
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _interpolate(F, y_old, x, out):
     """scipy's Dop853DenseOutput at x = (t - t_old) / h, same evaluation order."""
     n = y_old.shape[0]
@@ -232,7 +232,7 @@ def _interpolate(F, y_old, x, out):
         out[i] = v + y_old[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_dop853(coupled, kargs, nacc, enc, nu, y0, edges, times, rtol, atol, Y):
     """Integrate from edges[0] to edges[-1], restarting at every inner edge, and
     fill Y[k] (k >= 1) with the state at times[k] (times[0] = edges[0], Y[0] = y0

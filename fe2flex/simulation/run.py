@@ -109,10 +109,13 @@ def _integrate(fun, y0, times, breaks, scenario, method):
         seg = fun if b == scenario.duration else (lambda t, y, _b=b_left: fun(t if t < _b else _b, y))
         sel = np.nonzero((times > a) & (times <= b))[0]
         te = np.concatenate([times[sel], [b]]) if (not sel.size or times[sel[-1]] < b) else times[sel]
-        sol = solve_ivp(seg, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol, atol=scenario.atol)
+        # a run that blows up overflows inside scipy's step control: the failure is
+        # reported below as one SimulationError, not as numpy warnings on stderr
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            sol = solve_ivp(seg, (a, b), y, method=method, t_eval=te, rtol=scenario.rtol, atol=scenario.atol)
         nfev += int(sol.nfev)
         if not sol.success:
-            raise SimulationError(f"integration failed at t = {sol.t[-1] if sol.t.size else a:.6g} s: "
+            raise SimulationError(f"integration failed at t = {sol.t[-1] if len(sol.t) else a:.6g} s: "
                                   f"{sol.message}")
         if sol.message and sol.message not in messages:
             messages.append(str(sol.message))
