@@ -252,12 +252,18 @@ def extract(path, deck=None, density=None, thickness=None, area=None, origin="co
             warnings.append(f"mode {n} was asked for but is a rigid-body mode: removed")
         keep &= np.isin(numbers, wanted)
     if max_frequency is not None:
+        if not float(max_frequency) > 0:
+            raise ReadError(f"--max-frequency: {max_frequency} Hz, expected > 0")
         keep &= fe.frequency <= float(max_frequency)
     report.dropped_modes = [int(n) for n, k, r in zip(numbers, keep, rigid) if not k and not r]
     idx = np.flatnonzero(keep)
     report.kept_modes = [int(n) for n in numbers[idx]]
 
+    if idx.size == 0 and (~rigid).any():
+        warnings.append("no flexible mode is left after the mode selection: the model is rigid")
     zeta = np.asarray(damping_ratio, dtype=float).reshape(-1)
+    if np.any(~np.isfinite(zeta)) or np.any(zeta < 0):
+        raise ReadError(f"--damping-ratio: {zeta.tolist()}: expected finite values >= 0")
     if zeta.size not in (1, idx.size):
         raise ReadError(f"--damping-ratio: {zeta.size} values for {idx.size} kept modes")
     if np.any(zeta < 0) or not np.all(np.isfinite(zeta)):

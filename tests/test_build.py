@@ -106,3 +106,8 @@ def test_bad_spec_is_one_line_naming_the_key_and_writes_nothing(case, tmp_path):
 def test_missing_spec_file_is_one_line(tmp_path):
     assert_one_line_error(run("build", tmp_path / "nope.toml", "-o", tmp_path / "o.h5"),
                           "nope.toml", "no such build spec")
+
+
+def test_output_into_a_missing_directory_is_one_line(tmp_path):
+    r = run("build", SAMPLES / "di_gennaro.toml", "-o", tmp_path / "no" / "dg.h5")
+    assert_one_line_error(r, "cannot write, the directory", "does not exist")

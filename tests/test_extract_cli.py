@@ -37,6 +37,8 @@ def test_density_override_scales_the_mass(tmp_path):
     (["--modes", "40"], "mode 40 is not in"),
     (["--density", "NOSUCHSET=1"], "no element set NOSUCHSET"),
     (["--origin", "1,2"], "--origin"),
+    (["--max-frequency", "-1"], "--max-frequency: -1.0 Hz, expected > 0"),
+    (["--damping-ratio", "-0.1"], "--damping-ratio: [-0.1]: expected finite values >= 0"),
 ])
 def test_bad_options_exit_non_zero_with_one_line_and_no_file(tmp_path, args, message):
     out = tmp_path / "m.h5"
