@@ -87,6 +87,19 @@ class WheelCluster:
         """t0_j = g_j × s0_j (K,3), the transverse axis at gimbal angle 0."""
         return np.cross(self.gimbal_axis, self.spin_axis)
 
+    def axes_at(self, gamma) -> tuple[np.ndarray, np.ndarray]:
+        """Spin and transverse axes s_j, t_j (K,3) at gimbal angles ``gamma`` (K,) rad
+        (MODEL.md section 1)."""
+        c, s = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
+        return c * self.spin_axis + s * self.transverse_axis, -s * self.spin_axis + c * self.transverse_axis
+
+    def assembly_inertia(self, gamma) -> np.ndarray:
+        """sum_j I_j(gamma_j) = sum_j Yg g g^T + Ys s s^T + Yt t t^T (3,3), kg m^2."""
+        s, t = self.axes_at(gamma)
+        g = self.gimbal_axis
+        return (np.einsum("j,ja,jb->ab", self.Yg, g, g) + np.einsum("j,ja,jb->ab", self.Ys, s, s)
+                + np.einsum("j,ja,jb->ab", self.Yt, t, t))
+
     @classmethod
     def empty(cls) -> "WheelCluster":
         z3, z = np.zeros((0, 3)), np.zeros(0)

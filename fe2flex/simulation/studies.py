@@ -113,26 +113,18 @@ def wheel_reaction_torque(model, scenario, traj) -> np.ndarray:
     w = model.wheels
     dyn = make_dynamics(model, scenario, hypotheses="full")
     lay = dyn.layout
-    g, s0, t0 = w.gimbal_axis, w.spin_axis, w.transverse_axis
-
-    def axes(gamma):
-        c, sn = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
-        return c * s0 + sn * t0, -sn * s0 + c * t0
-
-    def inertia(s, t):
-        return (np.einsum("j,ja,jb->ab", w.Yg, g, g) + np.einsum("j,ja,jb->ab", w.Ys, s, s)
-                + np.einsum("j,ja,jb->ab", w.Yt, t, t))
-
-    I0 = inertia(*axes(traj.gimbal_angle[0]))
+    g = w.gimbal_axis
+    I0 = w.assembly_inertia(traj.gimbal_angle[0])
     out = np.zeros((traj.n_samples, 3))
     for n, time in enumerate(traj.time):
         y = lay.pack(**{k: getattr(traj, k)[n] for k in traj.STATE_FIELDS}, work=np.zeros(1))
         acc = dyn.accelerations(time, y)
         om, gam, gd, Om = traj.omega[n], traj.gimbal_angle[n], traj.gimbal_rate[n], traj.wheel_speed[n]
-        s, t = axes(gam)
+        s, t = w.axes_at(gam)
         dI = ((w.Ys - w.Yt) * gd)[:, None, None] * (t[:, :, None] * s[:, None, :] + s[:, :, None] * t[:, None, :])
-        hc = (inertia(s, t) - I0) @ om + (w.Yg * gd) @ g + (w.Iws * Om) @ s
-        hc_dot = (dI.sum(0) @ om + (inertia(s, t) - I0) @ acc["omegadot"] + (w.Yg * acc["gammaddot"]) @ g
+        dJ = w.assembly_inertia(gam) - I0
+        hc = dJ @ om + (w.Yg * gd) @ g + (w.Iws * Om) @ s
+        hc_dot = (dI.sum(0) @ om + dJ @ acc["omegadot"] + (w.Yg * acc["gammaddot"]) @ g
                   + (w.Iws * acc["Omegadot"]) @ s + (w.Iws * Om * gd) @ t)
         out[n] = -(hc_dot + np.cross(om, hc))
     return out
