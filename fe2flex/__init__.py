@@ -11,5 +11,24 @@ def load(path) -> FlexModel:
     return read_model(path)
 
 
-__all__ = ["FlexModel", "WheelCluster", "SurfaceMesh", "load", "Fe2flexError", "ModelError",
-           "ModelFileError", "ReadError", "ScenarioError", "SpecError", "__version__"]
+def extract(path, **options):
+    """FE modal output -> (FlexModel, ExtractReport); options as fe2flex.extract.extract."""
+    from .extract import extract as _extract
+    return _extract(path, **options)
+
+
+def load_scenario(path):
+    """Read a scenario TOML (schemas/scenario.md)."""
+    from .simulation.scenario import load_scenario as _load
+    return _load(path)
+
+
+def simulate(model, scenario, **options):
+    """Run ``scenario`` on ``model`` -> Trajectory; options as fe2flex.simulation.run.simulate."""
+    from .simulation.run import simulate as _simulate
+    return _simulate(model, scenario, **options)
+
+
+__all__ = ["FlexModel", "WheelCluster", "SurfaceMesh", "load", "extract", "load_scenario", "simulate",
+           "Fe2flexError", "ModelError", "ModelFileError", "ReadError", "ScenarioError", "SpecError",
+           "__version__"]

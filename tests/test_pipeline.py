@@ -71,3 +71,15 @@ def test_a_wheel_file_with_other_tables_is_refused(tmp_path):
     bad.write_text("[structure]\nmass = 1.0\n")
     assert_one_line_error(run("mount-wheels", out, bad, "-o", tmp_path / "x.h5", "--replace"),
                           "unknown key 'structure'", "only [[wheel]] tables")
+
+
+def test_the_readme_python_session_runs_and_balances_energy(tmp_path):
+    model, report = fe2flex.extract(SAMPLES / "calculix" / "bus_hub_clamped.frd", damping_ratio=0.005)
+    assert "EMAS STRUCT mass" in report.summary()
+    model.save(tmp_path / "bus.h5")
+    m = fe2flex.load(tmp_path / "bus.h5").select_modes(range(4))
+    assert m.n_modes == 4
+    traj = fe2flex.simulate(m, fe2flex.load_scenario(SAMPLES / "scenarios" / "free_tumble.toml"))
+    # damped free tumble: the energy lost is the damping's work (MODEL.md section 6)
+    scale = max(abs(traj.energy).max(), abs(traj.work).max())
+    assert abs(traj.energy[-1] - traj.energy[0] - traj.work[-1]) < 1e-8 * scale
