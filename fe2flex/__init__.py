@@ -1,4 +1,7 @@
-"""fe2flex: finite-element modal data to an explicit non-linear flexible-spacecraft model."""
+"""fe2flex: finite-element modal data to an explicit non-linear flexible-spacecraft model.
+
+(`extract` is the submodule fe2flex.extract: `from fe2flex.extract import extract`;
+a function of the same name here would be shadowed by it once it is imported.)"""
 from .errors import Fe2flexError, ModelError, ModelFileError, ReadError, ScenarioError, SpecError
 from .model import FlexModel, SurfaceMesh, WheelCluster
 
@@ -9,12 +12,6 @@ def load(path) -> FlexModel:
     """Read a model file (format fe2flex-model v1) into a FlexModel."""
     from .h5.read import read_model
     return read_model(path)
-
-
-def extract(path, **options):
-    """FE modal output -> (FlexModel, ExtractReport); options as fe2flex.extract.extract."""
-    from .extract import extract as _extract
-    return _extract(path, **options)
 
 
 def load_scenario(path):
@@ -29,6 +26,6 @@ def simulate(model, scenario, **options):
     return _simulate(model, scenario, **options)
 
 
-__all__ = ["FlexModel", "WheelCluster", "SurfaceMesh", "load", "extract", "load_scenario", "simulate",
+__all__ = ["FlexModel", "WheelCluster", "SurfaceMesh", "load", "load_scenario", "simulate",
            "Fe2flexError", "ModelError", "ModelFileError", "ReadError", "ScenarioError", "SpecError",
            "__version__"]

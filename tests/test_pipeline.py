@@ -74,7 +74,8 @@ def test_a_wheel_file_with_other_tables_is_refused(tmp_path):
 
 
 def test_the_readme_python_session_runs_and_balances_energy(tmp_path):
-    model, report = fe2flex.extract(SAMPLES / "calculix" / "bus_hub_clamped.frd", damping_ratio=0.005)
+    from fe2flex.extract import extract
+    model, report = extract(SAMPLES / "calculix" / "bus_hub_clamped.frd", damping_ratio=0.005)
     assert "EMAS STRUCT mass" in report.summary()
     model.save(tmp_path / "bus.h5")
     m = fe2flex.load(tmp_path / "bus.h5").select_modes(range(4))
