@@ -88,9 +88,10 @@ class WheelCluster:
         return np.cross(self.gimbal_axis, self.spin_axis)
 
     def axes_at(self, gamma) -> tuple[np.ndarray, np.ndarray]:
-        """Spin and transverse axes s_j, t_j (K,3) at gimbal angles ``gamma`` (K,) rad
-        (MODEL.md section 1)."""
-        c, s = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
+        """Spin and transverse axes s_j, t_j (..., K, 3) at gimbal angles ``gamma``
+        (..., K) rad: s = cos(gamma) s0 + sin(gamma) t0, t = -sin(gamma) s0 +
+        cos(gamma) t0 (MODEL.md section 1)."""
+        c, s = np.cos(gamma)[..., None], np.sin(gamma)[..., None]
         return c * self.spin_axis + s * self.transverse_axis, -s * self.spin_axis + c * self.transverse_axis
 
     def assembly_inertia(self, gamma) -> np.ndarray:

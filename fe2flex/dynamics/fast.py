@@ -226,6 +226,22 @@ def _terms(y, u, N, Nf, K, c0, J, L, S, G6, P3, H6, kcdiag, k_d, c_d, kmat, cmat
 
 
 @njit(cache=True)
+def _fold_axis(mode, value, bias, inertia, axis, Psi, JT):
+    """One wheel axis into Psi and J_T (MODEL.md section 4): torque-driven, its
+    starred acceleration (value + bias) / inertia moves inertia axis axis^T to the
+    left; prescribed, inertia * value * axis goes to the right."""
+    if mode == TORQUE:
+        r = value + bias
+        for a in range(3):
+            Psi[a] -= r * axis[a]
+            for b in range(3):
+                JT[a, b] -= inertia * axis[a] * axis[b]
+    elif mode == ACCEL:
+        for a in range(3):
+            Psi[a] -= inertia * value * axis[a]
+
+
+@njit(cache=True)
 def _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, mdiag, minv_d, minv,
                     XL, A0, gax, Yg, Iws, gmode, smode, acc):
     """MODEL.md section 4 from the terms (as explicit.solve_explicit): fills acc =
@@ -235,24 +251,8 @@ def _explicit_solve(N, K, trans, JT, St, cc, Phi, Psi, Theta, bg, bs, s, u, L, m
     sval = u[K:2 * K]
     # wheel axes: torque-driven fold into J_T and Psi, prescribed ones into Psi
     for j in range(K):
-        if gmode[j] == TORQUE:
-            r = gval[j] + bg[j]
-            for a in range(3):
-                Psi[a] -= r * gax[j, a]
-                for b in range(3):
-                    JT[a, b] -= Yg[j] * gax[j, a] * gax[j, b]
-        elif gmode[j] == ACCEL:
-            for a in range(3):
-                Psi[a] -= Yg[j] * gval[j] * gax[j, a]
-        if smode[j] == TORQUE:
-            r = sval[j] + bs[j]
-            for a in range(3):
-                Psi[a] -= r * s[j, a]
-                for b in range(3):
-                    JT[a, b] -= Iws[j] * s[j, a] * s[j, b]
-        elif smode[j] == ACCEL:
-            for a in range(3):
-                Psi[a] -= Iws[j] * sval[j] * s[j, a]
+        _fold_axis(gmode[j], gval[j], bg[j], Yg[j], gax[j], Psi, JT)
+        _fold_axis(smode[j], sval[j], bs[j], Iws[j], s[j], Psi, JT)
 
     # m^-1 S~^T and m^-1 Theta (m^-1 L^T = XL is constant)
     XS = np.empty((N, 3))

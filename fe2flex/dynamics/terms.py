@@ -62,6 +62,7 @@ class Constants:
                 raise ModelError("modes.modal_mass: not positive definite") from None
             self.minv_diag = None
         w = model.wheels
+        self.wheels = w
         self.K = w.count
         self.wpos = w.position
         self.g = w.gimbal_axis
@@ -121,8 +122,7 @@ def weighted_outer(w: np.ndarray, X: np.ndarray) -> np.ndarray:
 
 def wheel_axes(C: Constants, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """s_j, t_j (K,3) at gimbal angles gamma (MODEL.md section 1)."""
-    cg, sg = np.cos(gamma)[:, None], np.sin(gamma)[:, None]
-    return cg * C.s0 + sg * C.t0, -sg * C.s0 + cg * C.t0
+    return C.wheels.axes_at(gamma)
 
 
 def state_terms(C: Constants, hyp: Hypothesis, omega, eps, eps_dot, gamma, gamma_dot, Omega,

@@ -68,9 +68,7 @@ def quaternion_xyzw(q_wxyz: np.ndarray) -> np.ndarray:
 def spin_axes(model: FlexModel, gimbal_angle: np.ndarray) -> np.ndarray:
     """s_j(gamma_j) = cos(gamma_j) s0_j + sin(gamma_j) t0_j (MODEL.md section 1),
     (nt, K, 3) body components, for gimbal angles (nt, K) rad."""
-    w = model.wheels
-    c, s = np.cos(gimbal_angle)[..., None], np.sin(gimbal_angle)[..., None]
-    return c * w.spin_axis + s * w.transverse_axis
+    return model.wheels.axes_at(gimbal_angle)[0]
 
 
 def max_surface_displacement(traj: Trajectory, model: FlexModel) -> float:
