@@ -193,3 +193,22 @@ def test_the_output_may_not_be_an_input(swept):
     d, spec, _ = swept
     assert_one_line_error(run("sweep", spec, "--workers", "0", "-o", d / "scenario.toml"),
                           "--output", "is an input ([sweep].scenario")
+
+
+def test_a_run_that_diverges_is_a_failed_run_with_its_reason_not_a_failed_sweep(tmp_path):
+    # 2000 rad/s about x: the centrifugal load throws the modes out past the radius of gyration
+    # within a tenth of a second, and the compiled loop stops that run (compiled.Limits)
+    body = '[[dispersion]]\nparameter = "initial.omega[0]"\ndistribution = "list"\nvalues = [0.01, 2000.0]\n'
+    spec = write_spec(tmp_path, body, runs=None, sampling="grid")
+    r = run("sweep", spec, "--workers", "0", "-o", tmp_path / "r.h5", "--json")
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout)["failed"] == 1
+    with h5py.File(tmp_path / "r.h5", "r") as f:
+        assert list(f["runs/status"][()]) == [1, 2]
+        assert f["runs/message"][1].startswith(b"diverging at t = ") and f["runs/message"][0] == b""
+        assert np.isnan(f["metrics/manoeuvre.peak_rate"][1]) and np.isfinite(f["metrics/manoeuvre.peak_rate"][0])
+    rep = run("sweep-report", tmp_path / "r.h5")
+    assert "2 runs (grid, seed 5): 1 done, 1 failed, 0 pending" in rep.stdout
+    assert "failed: run 1: " in rep.stdout
+    data = json.loads(run("sweep-report", tmp_path / "r.h5", "--json").stdout)
+    assert all(m["done"] == 1 and m["with_value"] == 1 for m in data["metrics"])

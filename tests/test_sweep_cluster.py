@@ -8,7 +8,6 @@ here take 10-30 s together on a loaded 2-core machine, the price of a real
 cluster and of a real killed worker's restart."""
 from __future__ import annotations
 
-import logging
 import os
 import signal
 import subprocess
@@ -18,11 +17,11 @@ import time
 import h5py
 import numpy as np
 import pytest
-from distributed import Client, LocalCluster
+from distributed import Client
 
 from fe2flex.errors import Interrupted
 from fe2flex.h5.sweep import DONE, read_results
-from fe2flex.sweep.execute import run_sweep
+from fe2flex.sweep.execute import local_cluster, run_sweep
 from fe2flex.sweep.runner import Payload, run_one
 from fe2flex.sweep.spec import load_plan
 from sweep_fixtures import CLOSED_LOOP, DISPERSIONS, ROOT, write_spec
@@ -32,8 +31,7 @@ HISTORIES = '[output]\nhistories = ["omega", "eps"]\nhistory_step = 0.04\n'
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    cluster = local_cluster(2)        # the one `fe2flex sweep` starts, with 2 workers
     c = Client(cluster)
     yield c
     c.close()
@@ -118,11 +116,13 @@ def test_an_interrupted_sweep_resumes_computing_only_the_missing_runs(client, pl
     assert (again.computed, again.already) == (0, 200)
 
 
-def test_a_killed_client_leaves_a_file_the_same_command_completes(client, plan, serial, tmp_path):
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "killed"])
+def test_an_interrupted_or_killed_client_leaves_a_file_the_same_command_completes(signum, client, plan, serial,
+                                                                                   tmp_path):
     out = tmp_path / "r.h5"
     cmd = [sys.executable, "-m", "fe2flex.cli.main", "sweep", plan.spec.source, "-o", str(out), "-q",
            "--scheduler", client.scheduler.address, "--batch", "2"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     done, deadline = 0, time.monotonic() + 180
     while done < 30 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.2)
@@ -132,12 +132,16 @@ def test_a_killed_client_leaves_a_file_the_same_command_completes(client, plan, 
                     done = int(np.sum(f["runs/status"][()] == DONE))
             except OSError:
                 pass
-    assert proc.poll() is None, f"the sweep ended before it could be killed: {proc.communicate()}"
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    assert proc.poll() is None, f"the sweep ended before it could be stopped: {proc.communicate()}"
+    os.kill(proc.pid, signum)
+    stdout, stderr = proc.communicate(timeout=120)
     first = read_results(out)
     done = int(np.sum(first.status == DONE))
     assert 30 <= done < 200
+    if signum == signal.SIGINT:
+        assert proc.returncode == 130, stderr
+        assert stderr.strip().splitlines()[-1] == (f"fe2flex: interrupted: {done} of 200 runs done (in {out}); "
+                                                    "the same command computes the rest")
     outcome = run_sweep(plan, out, client=client)
     assert (outcome.already, outcome.computed) == (done, 200 - done)
     assert_same_as_serial(out, plan, serial)

@@ -18,6 +18,8 @@ from __future__ import annotations
 import logging
 import math
 import os
+import signal
+import threading
 import time as _time
 import uuid
 from dataclasses import dataclass
@@ -141,7 +143,7 @@ def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None =
             else:
                 outcome.workers = _on_dask(plan, batches, record, workers, scheduler, client)
         except KeyboardInterrupt:
-            done = outcome.already + outcome.computed
+            done = int(np.sum(out.status() != PENDING))     # the file's word: what is on disk is done
             raise Interrupted(None, f"interrupted: {done} of {plan.runs} runs done (in {path}); the same command "
                               "computes the rest") from None
         outcome.wall = _time.perf_counter() - t0
@@ -151,7 +153,7 @@ def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None =
 def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
     """Run the batches on Dask; returns the number of workers."""
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, as_completed
     except ImportError:
         raise Fe2flexError("fe2flex sweep runs on Dask: pip install 'fe2flex[sweep]' (or run serially with "
                            "--workers 0)") from None
@@ -163,8 +165,7 @@ def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
             except (OSError, TimeoutError) as e:
                 raise Fe2flexError(f"--scheduler {scheduler}: cannot connect ({e})") from None
         else:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+            cluster = local_cluster(workers or os.cpu_count() or 1)
             client = Client(cluster)
     futures = []
     try:
@@ -192,6 +193,29 @@ def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
             client.close()
             if cluster is not None:
                 cluster.close()
+
+
+#: Dask settings of the LocalCluster: no statistical profiler (a thread sampling
+#: each worker's stack every 10 ms: CPU taken from the runs for a profile no one reads)
+LOCAL_CONFIG = {"distributed.worker.profile.enabled": False}
+
+
+def local_cluster(n: int):
+    """A LocalCluster of ``n`` single-threaded worker processes (LOCAL_CONFIG)
+    that ignore SIGINT: a Ctrl-C at the terminal reaches the whole process
+    group, and the client alone decides what it means (cancel, close, exit 130).
+    The processes inherit the ignored signal (it survives exec, and Python keeps it)."""
+    import dask
+    from distributed import LocalCluster
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        with dask.config.set(LOCAL_CONFIG):
+            return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                silence_logs=logging.ERROR)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, old)
 
 
 def _worker_count(client) -> int:
