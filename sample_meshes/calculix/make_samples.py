@@ -276,27 +276,30 @@ def main(argv):
     jobs = beam_hex20r() + panel_s8r() + block_tet10() + bus() + plate_c3d15()
     if "--decks" in argv:
         return 0
+    return run_jobs(jobs)
+
+
+def run_jobs(jobs, cwd: Path = HERE) -> int:
+    """Run ccx on each job in cwd (run_job); 0 when all ran, else 1 (the reason on stderr)."""
     ccx = shutil.which("ccx")
     if ccx is None:
         print("ccx not found on PATH (Debian: apt-get install calculix-ccx)", file=sys.stderr)
         return 1
-    for job in jobs:
-        if not run_job(ccx, job):
-            return 1
-    (HERE / "spooles.out").unlink(missing_ok=True)
-    return 0
+    ok = all(run_job(ccx, job, cwd) for job in jobs)
+    (cwd / "spooles.out").unlink(missing_ok=True)
+    return 0 if ok else 1
 
 
-def run_job(ccx: str, job: str) -> bool:
-    """ccx -i JOB in this directory; its scratch files removed. False (ccx's
-    output's tail on stderr) when it failed."""
-    r = subprocess.run([ccx, "-i", job], cwd=HERE, capture_output=True, text=True)
+def run_job(ccx: str, job: str, cwd: Path = HERE) -> bool:
+    """ccx -i JOB in cwd (default: this directory); its scratch files removed.
+    False (ccx's output's tail on stderr) when it failed."""
+    r = subprocess.run([ccx, "-i", job], cwd=cwd, capture_output=True, text=True)
     if r.returncode != 0 or "*ERROR" in r.stdout:
         print(r.stdout[-2000:], file=sys.stderr)
         return False
     for ext in (".sta", ".cvg", ".12d"):
-        (HERE / f"{job}{ext}").unlink(missing_ok=True)
-    print(f"{job}: {(HERE / (job + '.frd')).stat().st_size} bytes .frd")
+        (cwd / f"{job}{ext}").unlink(missing_ok=True)
+    print(f"{job}: {(cwd / (job + '.frd')).stat().st_size} bytes .frd")
     return True
 
 
