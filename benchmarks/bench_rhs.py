@@ -9,9 +9,19 @@ numba. Times are the best of several repeats (the least disturbed by other load
 on the machine), in us per call.
 
     python benchmarks/bench_rhs.py [N ...]
+    python benchmarks/bench_rhs.py --baseline DIR [N ...]
+
+``--baseline DIR`` compares this checkout's compiled explicit kernel with DIR's
+(another checkout, e.g. ``git archive main | tar -x -C DIR``): the CPU time of
+one evaluation called from compiled code (what the compiled integrator pays;
+a call from Python adds the dispatcher's unboxing of the model's arrays), each
+tree in its own process, the two timed in turn round after round, best of the
+rounds; CPU time, not wall, so that other load on the machine counts less.
 """
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 import timeit
 
@@ -97,5 +107,73 @@ def print_row(row: dict, header: bool = False) -> None:
           f" {row['coupled-numba'] / row['explicit-numba']:>12.1f}", flush=True)
 
 
+def compiled_cpu_us(N: int, evaluations: int = 20000, repeats: int = 5) -> float:
+    """Best CPU time (us) of one explicit-kernel evaluation called from compiled
+    code, on the synthetic model with N modes (the fe2flex on sys.path)."""
+    import time
+
+    from numba import njit
+
+    from fe2flex.dynamics.fast import workspace
+
+    model = synthetic_model(N)
+    K = model.n_wheels
+    drive = WheelDrive(["torque"] * K, ["torque"] * K, lambda t, y, v=np.full(K, 0.01): (v, v))
+    dyn = Dynamics(model, drive, formulation="explicit", backend="numba")
+    rng = np.random.default_rng(1)
+    y = dyn.layout.pack(omega=rng.normal(size=3) * 0.1, eps=rng.normal(size=N) * 1e-3,
+                        eps_dot=rng.normal(size=N) * 1e-2, gimbal_angle=rng.uniform(-1, 1, K),
+                        gimbal_rate=rng.normal(size=K) * 0.1, wheel_speed=np.full(K, 300.0))
+    kernel, m, nacc = dyn.compiled_rhs()
+    u = np.full(2 * K + 6 + N, 0.01)
+    acc, out, w = np.empty(nacc), np.empty(dyn.layout.size), workspace(m)
+
+    @njit
+    def sweep(y, u, m, w, out, acc, n):
+        s = 0.0
+        for _ in range(n):
+            y[10] += 1e-12          # a new state each time: nothing can be hoisted out
+            kernel(y, u, m, w, out, acc)
+            s += out[10]
+        return s
+
+    sweep(y, u, m, w, out, acc, 10)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.process_time()
+        sweep(y, u, m, w, out, acc, evaluations)
+        best = min(best, (time.process_time() - t0) / evaluations)
+    return best * 1e6
+
+
+def _tree_cpu_us(root: str, N: int) -> float:
+    """compiled_cpu_us in a fresh process with root's fe2flex first on sys.path."""
+    code = (f"import sys; sys.path[:0] = [{root!r}, {os.path.dirname(os.path.abspath(__file__))!r}]; "
+            f"import bench_rhs; print(bench_rhs.compiled_cpu_us({N}))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root)
+    if res.returncode != 0:
+        raise SystemExit(f"{root}: {res.stderr.strip().splitlines()[-1] if res.stderr.strip() else res.returncode}")
+    return float(res.stdout.split()[-1])
+
+
+def baseline(base: str, n_values, rounds: int = 3) -> None:
+    """This checkout against base, side by side (module docstring)."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    print("CPU us per compiled explicit evaluation (best of rounds, each tree in its own process)")
+    print(f"{'N':>5} {'baseline':>10} {'this':>10} {'this/baseline':>14}")
+    for N in n_values:
+        for root in (base, here):        # compile (or load) each tree's kernels first
+            _tree_cpu_us(root, N)
+        best = {base: np.inf, here: np.inf}
+        for _ in range(rounds):
+            for root in (base, here):
+                best[root] = min(best[root], _tree_cpu_us(root, N))
+        print(f"{N:>5} {best[base]:>10.2f} {best[here]:>10.2f} {best[here] / best[base]:>14.2f}", flush=True)
+
+
 if __name__ == "__main__":
-    main(tuple(int(a) for a in sys.argv[1:]) or N_VALUES)
+    args = sys.argv[1:]
+    if args[:1] == ["--baseline"]:
+        baseline(args[1], tuple(int(a) for a in args[2:]) or (0, 12, 50))
+    else:
+        main(tuple(int(a) for a in args) or N_VALUES)

@@ -98,3 +98,34 @@ def test_compiled_energy_momenta_and_torques_equal_the_mass_matrix_reference_to_
     assert _relative_close(d[2:5], P) and _relative_close(d[5:8], H), (d[2:8], P, H)
     assert _relative_close(d[8:8 + K], acc["gimbal_torque"]) and _relative_close(d[8 + K:], acc["spin_torque"])
     assert T > 0
+
+
+def test_kernels_compile_without_reference_counting_and_refuse_to_allocate():
+    """fast/jit.py relies on numba's private ``_nrt`` option: a kernel compiled
+    with it runs (the option is still known), and a function that allocates is
+    refused under it (the option still turns the runtime off); either failing
+    means jit.py's reasoning no longer holds for this numba."""
+    from numba import njit
+    from numba.core.errors import TypingError
+
+    from fe2flex.dynamics.fast import jit
+    from fe2flex.dynamics.fast.kernel import explicit_kernel
+
+    assert explicit_kernel.targetoptions["_nrt"] is False
+    options = {**jit.KERNEL_OPTIONS, "cache": False}
+
+    @njit(**options)
+    def fill(x):
+        for i in range(x.shape[0]):
+            x[i] = 2.0 * i
+
+    x = np.empty(3)
+    fill(x)
+    assert list(x) == [0.0, 2.0, 4.0]
+
+    def allocates(n):
+        return np.zeros(n)
+
+    assert list(njit(cache=False)(allocates)(2)) == [0.0, 0.0]     # with the runtime: fine
+    with pytest.raises(TypingError):
+        njit(**options)(allocates)(2)

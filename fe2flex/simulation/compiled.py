@@ -45,9 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numba import njit
-
 from ..dynamics.fast import diagnostics_size, sample_diagnostics, workspace
+from ..dynamics.fast.jit import kernel
 from ..errors import SimulationError
 from . import dop853
 from .compiled_inputs import input_vector, profile_value  # noqa: F401  (re-exported: the tests use them here)
@@ -291,15 +290,14 @@ def trajectory_diagnostics(dyn, enc, times, Y, hold=None) -> np.ndarray:
     out = np.empty((len(times), diagnostics_size(kern.K)))
     hold = np.zeros((len(times), enc.size)) if hold is None else np.ascontiguousarray(hold, dtype=float)
     _diagnose(kern.model, workspace(kern.model), enc.arrays(), np.ascontiguousarray(times, dtype=float),
-              np.ascontiguousarray(Y, dtype=float), hold, kern.nacc, out)
+              np.ascontiguousarray(Y, dtype=float), hold, np.empty(enc.size), np.empty(kern.nacc), out)
     return out
 
 
-@njit(cache=True, error_model="numpy")
-def _diagnose(m, w, enc, times, Y, hold, nacc, out):
+@kernel(error_model="numpy")
+def _diagnose(m, w, enc, times, Y, hold, u, acc, out):
+    """out[k] = sample_diagnostics at (times[k], Y[k]); u (nu,), acc (nacc,): scratch."""
     kind, start, count, params, prof, slot, weight = enc
-    u = np.empty(hold.shape[1])
-    acc = np.empty(nacc)
     for k in range(times.shape[0]):
         input_vector(times[k], kind, start, count, params, prof, slot, weight, u)
         for i in range(u.shape[0]):

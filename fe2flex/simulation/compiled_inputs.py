@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ..dynamics.fast.jit import kernel
 from .profiles import CONSTANT, RAMP, SINE, STEP
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def profile_value(t, kind, start, count, params):
     """u(t) of one profile from its code and parameters, with exactly the
     arithmetic of profiles.py (same operations in the same order)."""
@@ -43,7 +42,7 @@ def profile_value(t, kind, start, count, params):
     return p[n + i] + (p[n + i + 1] - p[n + i]) * (t - p[i]) / (p[i + 1] - p[i])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def input_vector(t, kind, start, count, params, prof, slot, weight, u):
     """Fill u (the kernel's input vector) at time t from an EncodedInputs' arrays."""
     for i in range(u.shape[0]):

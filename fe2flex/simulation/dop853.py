@@ -40,9 +40,10 @@ from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..dynamics.fast import coupled_kernel, explicit_kernel
 from ..dynamics.fast.diagnostics import DIAG_T, DIAG_V, energy_momentum
+from ..dynamics.fast.jit import kernel, state_starts
 from ..dynamics.fast.rate import rotation
 from ..dynamics.fast.terms import inertia_terms, modal_sums
-from ..dynamics.layout import EPS, OMEGA, QUATERNION, starts
+from ..dynamics.layout import EPS, OMEGA, QUATERNION
 from .compiled_inputs import input_vector
 
 #: the Butcher tableau, error weights and interpolant of DOP853 (scipy's copy of
@@ -94,7 +95,7 @@ def buffers(y0, nu, nacc):
 
 
 # -- one evaluation ------------------------------------------------------------
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def rhs(t, y, t_clamp, coupled, m, w, enc, hold, u, acc, out):
     """out = dy/dt at (t, y), the profiles evaluated at min(t, t_clamp), plus hold."""
     kind, start, count, params, prof, slot, weight = enc
@@ -107,7 +108,7 @@ def rhs(t, y, t_clamp, coupled, m, w, enc, hold, u, acc, out):
         explicit_kernel(y, u, m, w, out, acc)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _rms(x, scale):
     s = 0.0
     for i in range(x.shape[0]):
@@ -116,7 +117,7 @@ def _rms(x, scale):
     return math.sqrt(s) / math.sqrt(x.shape[0])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, hold, b):
     """scipy's select_initial_step (Hairer's starting step, order 7 estimator)."""
     n = y0.shape[0]
@@ -141,7 +142,7 @@ def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, 
     return min(100 * h0, h1, interval)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _error_norm(K, h, scale):
     """DOP853's error norm: |h| |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n), RMS-scaled."""
     n = scale.shape[0]
@@ -165,7 +166,7 @@ def _error_norm(K, h, scale):
     return abs(h) * n5 / math.sqrt((n5 + 0.01 * n3) * n)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _stage(K, s, rows, y, t, h, t_clamp, coupled, m, w, enc, hold, b):
     """K[s] = f(t + C[s] h, y + h sum_j A[s, j] K[j]) over the first ``rows`` stages."""
     n = y.shape[0]
@@ -178,7 +179,7 @@ def _stage(K, s, rows, y, t, h, t_clamp, coupled, m, w, enc, hold, b):
     rhs(t + C[s] * h, ytmp, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, K[s])
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _dense(t_old, h, t_clamp, coupled, m, w, enc, hold, b):
     """The interpolant's coefficients F (7, n) of the last step (three more stages)."""
     K, F, y_old, y_new = b.K, b.F, b.y, b.y_new
@@ -197,7 +198,7 @@ def _dense(t_old, h, t_clamp, coupled, m, w, enc, hold, b):
             F[3 + r, i] = h * d
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _interpolate(F, y_old, x, out):
     """scipy's Dop853DenseOutput at x = (t - t_old) / h, same evaluation order."""
     n = y_old.shape[0]
@@ -210,7 +211,7 @@ def _interpolate(F, y_old, x, out):
 
 
 # -- bounds ----------------------------------------------------------------------
-@njit(cache=True)
+@kernel
 def _bound_crossed(y, m, lim, st):
     """Whether y crosses a limit (|omega|, a wheel rate, eps^T m eps); the limit's
     index and the value go into st."""
@@ -220,7 +221,7 @@ def _bound_crossed(y, m, lim, st):
         st[ST_WHICH], st[ST_VALUE] = LIM_OMEGA, r
         return True
     K = m.K
-    _, _, o_gd, o_O, _, _ = _starts(m.Nf, K)
+    _, _, o_gd, o_O, _, _ = state_starts(m.Nf, K)
     for j in range(K):
         if not abs(y[o_gd + j]) <= lim[LIM_WHEELS + j]:
             st[ST_WHICH], st[ST_VALUE] = LIM_WHEELS + j, y[o_gd + j]
@@ -242,21 +243,19 @@ def _bound_crossed(y, m, lim, st):
     return False
 
 
-_starts = njit(cache=True)(starts)
 
-
-@njit(cache=True)
+@kernel
 def energy_at(y, m, w, out):
     """E = T + V (J) at y (one assembly of the inertia terms)."""
     N = m.N
     modal_sums(m, y[EPS:EPS + N], y[EPS + m.Nf:EPS + m.Nf + N], w, False)
     inertia_terms(y, m, w)
-    rotation(y[QUATERNION:QUATERNION + 4], w.tmp)
-    energy_momentum(y, m, w, w.tmp, out)
+    rotation(y[QUATERNION:QUATERNION + 4], w.R)
+    energy_momentum(y, m, w, w.R, out)
     return out[DIAG_T] + out[DIAG_V]
 
 
-@njit(cache=True)
+@kernel
 def _energy_diverges(y, m, w, lim, st, out):
     """Whether |E - E0 - W| exceeds lim[LIM_ENERGY] times the largest of E, E0 and
     |W| seen so far (checked where a slice or segment ends)."""
@@ -274,7 +273,7 @@ def _energy_diverges(y, m, w, lim, st, out):
 
 
 # -- the loop --------------------------------------------------------------------
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def advance(coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, budget):
     """Integrate on from the state in (st, b) through the segments of ``edges``
     (restarting at each inner edge) until the last edge, for at most ``budget``

@@ -9,7 +9,8 @@ round-off (tests/test_dynamics_numba.py). One module per job:
 - rate.py: the state rate and the power (kinematics.py's own formulas, compiled);
 - diagnostics.py: T, V, P, H and the motor torques at a state;
 - kernel.py: explicit_kernel / coupled_kernel, and NumbaKernel, the Python side;
-- linalg.py: 3x3 helpers.
+- linalg.py: 3x3 helpers;
+- jit.py: how they are compiled (cached, without numba's reference counting).
 
 The layouts of the state, the input and the acceleration vectors are read from
 layout.starts, inputs.input_starts and solution.acc_starts, the functions the

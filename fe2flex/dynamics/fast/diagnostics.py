@@ -10,20 +10,16 @@ mass matrix of docs/theory.md §5.1, its rows times u are
   mu = L^T v + S~^T omega + m epsdot                               (modal momenta)
   Yg_j (g_j.omega + gammadot_j),  Iws_j (s_j.omega + Omega_j)      (wheel momenta)
 and T = 1/2 u.(those rows); v = 0 without translation, and an axis the
-hypothesis drops (NONE) is not a degree of freedom.
+hypothesis drops (NONE) is not a degree of freedom. Kernels (jit.py).
 """
 from __future__ import annotations
 
-from numba import njit
-
-from ..layout import EPS, OMEGA, POSITION, QUATERNION, VELOCITY, starts
-from ..solution import ACCEL, NONE, TORQUE, acc_starts
+from ..layout import EPS, OMEGA, POSITION, QUATERNION, VELOCITY
+from ..solution import ACCEL, NONE, TORQUE
+from .jit import accel_starts, kernel, state_starts
 from .rate import rotation
 from .solve import explicit_solve
 from .terms import force_terms, inertia_terms, modal_sums
-
-_starts = njit(cache=True)(starts)
-_acc_starts = njit(cache=True)(acc_starts)
 
 #: the row that sample_diagnostics fills: T, V (J), P (3, N s, inertial), H (3,
 #: N m s, inertial, about the inertial origin; about O without translation), then
@@ -36,12 +32,12 @@ def diagnostics_size(K: int) -> int:
     return DIAG_TORQUES + 2 * K
 
 
-@njit(cache=True)
+@kernel
 def energy_momentum(y, m, w, A, out):
     """out[DIAG_T..DIAG_H+3] = T, V, P, H at y (module docstring), with w holding
     inertia_terms at y and A the rotation matrix at y."""
     N, K = m.N, m.K
-    o_ed, o_g, o_gd, o_O, _, _ = _starts(m.Nf, K)
+    o_ed, o_g, o_gd, o_O, _, _ = state_starts(m.Nf, K)
     om = y[OMEGA:OMEGA + 3]
     ed = y[o_ed:o_ed + N]
     eps = y[EPS:EPS + N]
@@ -116,7 +112,7 @@ def energy_momentum(y, m, w, A, out):
         out[DIAG_H + 2] += R[0] * P1 - R[1] * P0
 
 
-@njit(cache=True)
+@kernel
 def recovers_torques(m) -> bool:
     """Whether a motor torque must be recovered from the accelerations (some axis
     has a prescribed acceleration); otherwise every torque is an input or zero."""
@@ -126,14 +122,14 @@ def recovers_torques(m) -> bool:
     return False
 
 
-@njit(cache=True)
+@kernel
 def sample_diagnostics(y, u, m, w, acc, out):
     """out (diagnostics_size(K),) = T, V, P, H and the motor torques at the state y
     with inputs u: one assembly of the inertia terms, and the explicit solve
     (docs/theory.md §4) only when a torque must be recovered. acc: scratch of
     acc_starts' size."""
     N, K = m.N, m.K
-    A = w.tmp
+    A = w.R
     solve = recovers_torques(m)
     modal_sums(m, y[EPS:EPS + N], y[EPS + m.Nf:EPS + m.Nf + N], w, solve)
     inertia_terms(y, m, w)
@@ -142,7 +138,7 @@ def sample_diagnostics(y, u, m, w, acc, out):
     if solve:
         force_terms(y, u, m, w)
         explicit_solve(m, w, u, acc)
-        _, _, o_G, o_S, _ = _acc_starts(N, K)
+        _, _, o_G, o_S, _ = accel_starts(N, K)
         for j in range(K):
             out[DIAG_TORQUES + j] = acc[o_G + j]
             out[DIAG_TORQUES + K + j] = acc[o_S + j]

@@ -9,28 +9,31 @@ from ...errors import ScenarioError
 from ..inputs import input_starts
 from ..solution import ACC_EPS, acc_starts
 from .diagnostics import diagnostics_size, sample_diagnostics
+from .jit import kernel
 from .model import pack_model
 from .rate import state_rate
 from .solve import coupled_solve, explicit_solve
 from .terms import evaluate_terms, workspace
 
 
-@njit(cache=True)
+@kernel
 def explicit_kernel(y, u, m, w, ydot, acc):
     """Fill ydot (the state rate, layout.py) and acc (solution.acc_starts) at the
     state y with the inputs u (inputs.input_starts): the terms (docs/theory.md
-    §3), the explicit solution (§4), the kinematics and the power (§6). m: KernelModel; w: its Workspace (scratch, overwritten)."""
+    §3), the explicit solution (§4), the kinematics and the power (§6). m:
+    KernelModel; w: its Workspace (scratch, overwritten)."""
     evaluate_terms(y, u, m, w)
     explicit_solve(m, w, u, acc)
-    state_rate(y, u, m, acc, w.tmp, ydot)
+    state_rate(y, u, m, acc, w.R, ydot)
 
 
 @njit(cache=True)
 def coupled_kernel(y, u, m, w, ydot, acc):
-    """As explicit_kernel, by the reference route of docs/theory.md §5."""
+    """As explicit_kernel, by the reference route of docs/theory.md §5 (it
+    allocates: not a kernel of jit.py's kind)."""
     evaluate_terms(y, u, m, w)
     coupled_solve(m, w, u, acc)
-    state_rate(y, u, m, acc, w.tmp, ydot)
+    state_rate(y, u, m, acc, w.R, ydot)
 
 
 class NumbaKernel:

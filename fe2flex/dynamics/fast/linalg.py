@@ -1,8 +1,11 @@
-"""3x3 algebra for the compiled kernels: at this size a loop beats a BLAS call."""
+"""3x3 algebra for the compiled kernels: at this size a loop beats a BLAS call.
+Kernels (jit.py): results go into arrays the caller gives (``out`` must not
+alias an operand)."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 #: the six components of a symmetric 3x3 block, in the packed order of model.py
 SYM = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
@@ -13,7 +16,7 @@ def pack_symmetric(X: np.ndarray) -> np.ndarray:
     return np.stack([X[..., a, b] for a, b in SYM])
 
 
-@njit(cache=True)
+@kernel
 def inv3(A, out):
     """out = A^-1 for a 3x3 A (cofactors)."""
     c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
@@ -32,35 +35,38 @@ def inv3(A, out):
     out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) * r
 
 
-@njit(cache=True)
-def mv3(A, x):
-    """A x for a 3x3 A."""
-    out = np.empty(3)
+@kernel
+def mv3_into(A, x, out):
+    """out = A x for a 3x3 A."""
     for a in range(3):
         out[a] = A[a, 0] * x[0] + A[a, 1] * x[1] + A[a, 2] * x[2]
-    return out
 
 
-@njit(cache=True)
-def mm3(A, B):
-    """A B for 3x3 A, B."""
-    out = np.empty((3, 3))
+@kernel
+def mm3_into(A, B, out):
+    """out = A B for 3x3 A, B."""
     for a in range(3):
         for b in range(3):
             out[a, b] = A[a, 0] * B[0, b] + A[a, 1] * B[1, b] + A[a, 2] * B[2, b]
-    return out
 
 
-@njit(cache=True)
-def unpack_symmetric_into(v, X):
-    """X = the symmetric 3x3 of the packed components v (6,) (00, 11, 22, 01, 02, 12)."""
-    X[0, 0], X[1, 1], X[2, 2] = v[0], v[1], v[2]
-    X[0, 1] = X[1, 0] = v[3]
-    X[0, 2] = X[2, 0] = v[4]
-    X[1, 2] = X[2, 1] = v[5]
+@kernel
+def mmt3_into(A, B, out):
+    """out = A B^T for 3x3 A, B."""
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = A[a, 0] * B[b, 0] + A[a, 1] * B[b, 1] + A[a, 2] * B[b, 2]
 
 
-@njit(cache=True)
+@kernel
+def set_symmetric(X, k6, v):
+    """X[a, b] = X[b, a] = v for the packed component k6 of SYM (00, 11, 22, 01, 02, 12)."""
+    a, b = SYM[k6]
+    X[a, b] = v
+    X[b, a] = v
+
+
+@kernel
 def cross_into(a, b, out):
     """out = a x b (out must not alias a or b)."""
     out[0] = a[1] * b[2] - a[2] * b[1]

@@ -1,31 +1,26 @@
 """The state rate from the accelerations, compiled: the kinematics of
 kinematics.py (its own functions, compiled here) and the power of docs/theory.md
-§6.2 into the work slot, in the layout of layout.py."""
+§6.2 into the work slot, in the layout of layout.py. Kernels (jit.py)."""
 from __future__ import annotations
 
-from numba import njit
-
-from ..inputs import input_starts
 from ..kinematics import quaternion_rate_into, rotation_into
-from ..layout import EPS, OMEGA, POSITION, QUATERNION, VELOCITY, starts
-from ..solution import ACC_A, ACC_EPS, ACC_OMEGADOT, NONE, acc_starts
+from ..layout import EPS, OMEGA, POSITION, QUATERNION, VELOCITY
+from ..solution import ACC_A, ACC_EPS, ACC_OMEGADOT, NONE
+from .jit import accel_starts, inputs_starts, kernel, state_starts
 
-_starts = njit(cache=True)(starts)
-_acc_starts = njit(cache=True)(acc_starts)
-_input_starts = njit(cache=True)(input_starts)
-rotation = njit(cache=True)(rotation_into)
-quaternion_rate = njit(cache=True)(quaternion_rate_into)
+rotation = kernel(rotation_into)
+quaternion_rate = kernel(quaternion_rate_into)
 
 
-@njit(cache=True)
+@kernel
 def power(y, u, m, acc, A):
     """dE/dt = f.v + g.omega + Q.epsdot - epsdot^T c epsdot + sum_j (G_j gammadot_j
     + S_j Omega_j) (docs/theory.md §6.2), v = A^T V the body velocity of O (zero
     without translation), A the rotation matrix at y."""
     N, K = m.N, m.K
-    _, o_g, o_gd, o_O, _, _ = _starts(m.Nf, K)
-    _, _, o_G, o_S, _ = _acc_starts(N, K)
-    _, _, i_f, i_g, i_Q, _ = _input_starts(K, m.Nf)
+    _, o_g, o_gd, o_O, _, _ = state_starts(m.Nf, K)
+    _, _, o_G, o_S, _ = accel_starts(N, K)
+    _, _, i_f, i_g, i_Q, _ = inputs_starts(K, m.Nf)
     ed = y[EPS + m.Nf:EPS + m.Nf + N]
     p = 0.0
     for j in range(K):
@@ -47,14 +42,14 @@ def power(y, u, m, acc, A):
     return p
 
 
-@njit(cache=True)
+@kernel
 def state_rate(y, u, m, acc, A, ydot):
     """ydot = dy/dt from the accelerations acc; A (3,3) scratch for the rotation
     matrix. Parts a hypothesis freezes (position and velocity without translation,
     eps without modes, dropped gimbal and spin axes) have zero rate."""
     N, K = m.N, m.K
-    o_ed, o_g, o_gd, o_O, o_W, _ = _starts(m.Nf, K)
-    o_gdd, o_Odd, _, _, _ = _acc_starts(N, K)
+    o_ed, o_g, o_gd, o_O, o_W, _ = state_starts(m.Nf, K)
+    o_gdd, o_Odd, _, _, _ = accel_starts(N, K)
     for i in range(ydot.shape[0]):
         ydot[i] = 0.0
     rotation(y[QUATERNION:QUATERNION + 4], A)

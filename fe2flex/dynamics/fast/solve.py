@@ -4,19 +4,20 @@ full mass matrix by a dense LU, as coupled.solve_coupled).
 
 Both fill the flat acceleration vector acc (solution.acc_starts): a (3),
 omegadot (3), epsddot (N), gammaddot, Omegadot, gimbal_torque, spin_torque (K each).
+The explicit solve is a kernel (jit.py: no allocation); the coupled one allocates
+its matrix and LAPACK's LU copies it.
 """
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
 
-from ..solution import ACC_A, ACC_EPS, ACC_OMEGADOT, ACCEL, TORQUE, acc_starts
-from .linalg import inv3, mm3, mv3
+from ..solution import ACC_A, ACC_EPS, ACC_OMEGADOT, ACCEL, TORQUE
+from .jit import accel_starts, kernel
+from .linalg import inv3, mmt3_into, mv3_into
 
-_acc_starts = njit(cache=True)(acc_starts)
 
-
-@njit(cache=True)
+@kernel
 def _fold_axis(mode, value, bias, inertia, axis, Psi, JT):
     """One wheel axis into Psi and J_T (docs/theory.md §4.3): torque-driven, its
     starred acceleration (value + bias) / inertia moves inertia axis axis^T to the
@@ -32,7 +33,7 @@ def _fold_axis(mode, value, bias, inertia, axis, Psi, JT):
             Psi[a] -= inertia * value * axis[a]
 
 
-@njit(cache=True)
+@kernel
 def _axis(mode, value, bias, inertia, along):
     """(acceleration, motor torque) of one wheel axis from its equation
     inertia (along + acceleration) = torque + bias, along = axis . omegadot."""
@@ -43,13 +44,13 @@ def _axis(mode, value, bias, inertia, along):
     return 0.0, 0.0
 
 
-@njit(cache=True)
+@kernel
 def wheel_accelerations(m, w, u, wd, acc):
     """Wheel accelerations and motor torques into acc once omegadot = wd is known
     (the wheel equations of docs/theory.md §3.5); an axis the hypothesis drops
     (NONE) has neither."""
     K = m.K
-    o_gdd, o_Odd, o_G, o_S, _ = _acc_starts(m.N, K)
+    o_gdd, o_Odd, o_G, o_S, _ = accel_starts(m.N, K)
     for j in range(K):
         gw = m.g[j, 0] * wd[0] + m.g[j, 1] * wd[1] + m.g[j, 2] * wd[2]
         sw = w.s[j, 0] * wd[0] + w.s[j, 1] * wd[1] + w.s[j, 2] * wd[2]
@@ -61,15 +62,18 @@ def wheel_accelerations(m, w, u, wd, acc):
         acc[o_S + j] = Stq
 
 
-@njit(cache=True)
+@kernel
 def explicit_solve(m, w, u, acc):
     """docs/theory.md §4 from the terms in w (evaluate_terms): fills acc.
-    w.JT and w.Psi are overwritten (torque-driven axes folded in)."""
+    w.JT and w.Psi are overwritten (torque-driven axes folded in); scratch:
+    w.mat, w.vec (the names below)."""
     N, K = m.N, m.K
     # the fields as locals: a field read inside a loop costs a reference count each time
     St, XS, XT, Theta, Psi, JT, Phi, cc = w.St, w.XS, w.XT, w.Theta, w.Psi, w.JT, w.Phi, w.c
     minv_d, minv, L, XL, A0 = m.minv_d, m.minv, m.L, m.XL, m.A0
     gmode, smode, bg, bs, Yg, Iws, gax, s = m.gmode, m.smode, w.bg, w.bs, m.Yg, m.Iws, m.g, w.s
+    D, Di, B, DiC, Sm, Si = w.mat[0], w.mat[1], w.mat[2], w.mat[3], w.mat[4], w.mat[5]
+    r1, r2, av, wd, Dir2, x = w.vec[0], w.vec[1], w.vec[2], w.vec[3], w.vec[4], w.vec[5]
     for j in range(K):
         _fold_axis(gmode[j], u[j], bg[j], Yg[j], gax[j], Psi, JT)
         _fold_axis(smode[j], u[K + j], bs[j], Iws[j], s[j], Psi, JT)
@@ -90,8 +94,6 @@ def explicit_solve(m, w, u, acc):
                 x3 += mk * Theta[i]
             XS[k, 0], XS[k, 1], XS[k, 2], XT[k] = x0, x1, x2, x3
     # D = J' - S~ m^-1 S~^T, r2 = Psi - S~ m^-1 Theta
-    D = np.empty((3, 3))
-    r2 = np.empty(3)
     for a in range(3):
         r2[a] = Psi[a]
         for k in range(N):
@@ -101,14 +103,10 @@ def explicit_solve(m, w, u, acc):
             for k in range(N):
                 v -= St[a, k] * XS[k, b]
             D[a, b] = v
-    Di = np.empty((3, 3))
     inv3(D, Di)
-    av = np.zeros(3)
-    Dir2 = mv3(Di, r2)
+    mv3_into(Di, r2, Dir2)
     if m.translation:
         # B = -c^ - L m^-1 S~^T, C = B^T, r1 = Phi - L m^-1 Theta; Schur complement in a
-        B = np.empty((3, 3))
-        r1 = np.empty(3)
         for a in range(3):
             r1[a] = Phi[a]
             for k in range(N):
@@ -124,14 +122,22 @@ def explicit_solve(m, w, u, acc):
         B[1, 2] += cc[0]
         B[2, 0] += cc[1]
         B[2, 1] -= cc[0]
-        DiC = mm3(Di, B.T)
-        Sm = A0 - mm3(B, DiC)
-        Si = np.empty((3, 3))
+        mmt3_into(Di, B, DiC)                       # Di C = Di B^T
+        for a in range(3):                          # Sm = A0 - B Di C
+            for b in range(3):
+                Sm[a, b] = A0[a, b] - (B[a, 0] * DiC[0, b] + B[a, 1] * DiC[1, b] + B[a, 2] * DiC[2, b])
         inv3(Sm, Si)
-        av = mv3(Si, r1 - mv3(B, Dir2))
-        wd = Dir2 - mv3(DiC, av)
+        mv3_into(B, Dir2, x)                        # av = Sm^-1 (r1 - B Di r2)
+        for a in range(3):
+            x[a] = r1[a] - x[a]
+        mv3_into(Si, x, av)
+        mv3_into(DiC, av, x)                        # wd = Di r2 - Di C av
+        for a in range(3):
+            wd[a] = Dir2[a] - x[a]
     else:
-        wd = Dir2
+        for a in range(3):
+            av[a] = 0.0
+            wd[a] = Dir2[a]
     for a in range(3):
         acc[ACC_A + a] = av[a]
         acc[ACC_OMEGADOT + a] = wd[a]
@@ -141,7 +147,7 @@ def explicit_solve(m, w, u, acc):
     wheel_accelerations(m, w, u, wd, acc)
 
 
-@njit(cache=True)
+@kernel
 def _wheel_dof(Mb, r, row, iw, axis, inertia, mode, value, bias):
     """One wheel axis in the coupled system: a torque-driven axis gets its row and
     column (inertia * axis against omega, inertia on the diagonal, value + bias on

@@ -6,6 +6,7 @@ Split by what needs them: ``inertia_terms`` (J_T with the wheels, S~, c: the mas
 matrix blocks the energy and momenta are made of, docs/theory.md §6) and
 ``force_terms`` (Phi, Psi0, Theta and the wheel equations' bias terms, the
 right-hand sides); the right-hand side needs both, the diagnostics only the first.
+Kernels (jit.py): nothing here allocates, scratch is the Workspace's.
 """
 from __future__ import annotations
 
@@ -14,19 +15,20 @@ from collections import namedtuple
 import numpy as np
 from numba import njit
 
-from ..layout import EPS, OMEGA, starts
+from ..layout import EPS, OMEGA
 from ..solution import NONE
-from .linalg import cross_into, unpack_symmetric_into
-
-_starts = njit(cache=True)(starts)
+from .jit import kernel, state_starts
+from .linalg import cross_into, set_symmetric
 
 #: scratch and results of one evaluation (shapes for N kept modes, K wheels):
 #: Pe, Pd (3,N) sum_j P_kj eps_j and sum_j P_kj epsdot_j; Y (6,N) sum_k (H_ik + H_ki)
-#: eps_k packed; s, t (K,3) current spin and transverse axes; JT (3,3); St (3,N) S~;
-#: c (3,); Phi (3,), Psi (3,) (Psi0 of terms.py), Theta (N,); bg, bs (K,); XS (N,3),
-#: XT (N,) m^-1 S~^T and m^-1 Theta (the explicit solve's); tmp (3,3) scratch.
-Workspace = namedtuple("Workspace", ("Pe", "Pd", "Y", "s", "t", "JT", "St", "c", "Phi", "Psi", "Theta",
-                                     "bg", "bs", "XS", "XT", "tmp"))
+#: eps_k packed; s, t (K,3) current spin and transverse axes; JT (3,3); Jd (3,3)
+#: Jdot; St (3,N) S~; c (3,); Phi (3,), Psi (3,) (Psi0 of terms.py), Theta (N,);
+#: bg, bs (K,); XS (N,3), XT (N,) m^-1 S~^T and m^-1 Theta (the explicit solve's);
+#: R (3,3) the rotation matrix A(q); vec (8,3) and mat (6,3,3) scratch vectors and
+#: matrices (each function that uses them says which rows are what).
+Workspace = namedtuple("Workspace", ("Pe", "Pd", "Y", "s", "t", "JT", "Jd", "St", "c", "Phi", "Psi", "Theta",
+                                     "bg", "bs", "XS", "XT", "R", "vec", "mat"))
 
 
 @njit(cache=True)
@@ -34,11 +36,12 @@ def workspace(m):
     """A fresh Workspace for the KernelModel m."""
     N, K = m.N, m.K
     return Workspace(np.zeros((3, N)), np.zeros((3, N)), np.zeros((6, N)), np.zeros((K, 3)), np.zeros((K, 3)),
-                     np.zeros((3, 3)), np.zeros((3, N)), np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(N),
-                     np.zeros(K), np.zeros(K), np.zeros((N, 3)), np.zeros(N), np.zeros((3, 3)))
+                     np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, N)), np.zeros(3), np.zeros(3), np.zeros(3),
+                     np.zeros(N), np.zeros(K), np.zeros(K), np.zeros((N, 3)), np.zeros(N), np.zeros((3, 3)),
+                     np.zeros((8, 3)), np.zeros((6, 3, 3)))
 
 
-@njit(cache=True, fastmath=True)
+@kernel(fastmath=True)
 def modal_sums(m, eps, ed, w, rates):
     """w.Pe, w.Y and (when ``rates``) w.Pd: the O(N^2) part, written as contiguous
     dot products so that they vectorise. The reduced hypotheses have P = 0, and
@@ -66,26 +69,25 @@ def modal_sums(m, eps, ed, w, rates):
             w.Y[c, i] = sy
 
 
-@njit(cache=True)
+@kernel
 def inertia_terms(y, m, w):
     """w.s, w.t (the gimbal-turned axes, docs/theory.md §1.3), w.JT = J_T with the
     wheels' I_j(gamma), w.St = S~ and w.c at the state y; w.Pe and w.Y must hold
     modal_sums. The reduced hypotheses (eqs. 9-11) keep J + sum_j I_j(gamma_j),
     S and c0."""
     N, K = m.N, m.K
-    o_g = _starts(m.Nf, K)[1]
+    o_g = state_starts(m.Nf, K)[1]
     eps = y[EPS:EPS + N]
     G6, Y, JT, s, t, s0, t0, g = m.G6, w.Y, w.JT, w.s, w.t, m.s0, m.t0, m.g
     Yg, Ys, Yt, S, L, St, Pe, c = m.Yg, m.Ys, m.Yt, m.S, m.L, w.St, w.Pe, w.c
-    JT6 = np.zeros(6)
-    if not m.reduced:
-        # J_T = J + sum_i G_i eps_i + 1/2 sum_i Y_i eps_i
-        for k6 in range(6):
-            a_ = 0.0
+    reduced = m.reduced
+    # J_T = J + sum_i G_i eps_i + 1/2 sum_i Y_i eps_i
+    for k6 in range(6):
+        a_ = 0.0
+        if not reduced:
             for i in range(N):
                 a_ += (G6[k6, i] + 0.5 * Y[k6, i]) * eps[i]
-            JT6[k6] = a_
-    unpack_symmetric_into(JT6, JT)
+        set_symmetric(JT, k6, a_)
     for j in range(K):
         cg, sg = np.cos(y[o_g + j]), np.sin(y[o_g + j])
         for a in range(3):
@@ -97,7 +99,6 @@ def inertia_terms(y, m, w):
             for j in range(K):
                 v += Yg[j] * g[j, a] * g[j, b] + Ys[j] * s[j, a] * s[j, b] + Yt[j] * t[j, a] * t[j, b]
             JT[a, b] += v
-    reduced = m.reduced
     for a in range(3):
         c[a] = m.c0[a]
         for k in range(N):
@@ -106,7 +107,7 @@ def inertia_terms(y, m, w):
                 c[a] += L[k, a] * eps[k]
 
 
-@njit(cache=True)
+@kernel
 def _theta(y, u, m, w, G_weight):
     """w.Theta = Q - c epsdot - k eps + 2 (P epsdot)^T omega
     + 1/2 omega.(G_weight G_k + Y_k) omega (the P term is zero in w.Pd when dropped)."""
@@ -133,21 +134,19 @@ def _theta(y, u, m, w, G_weight):
             w.Theta[k] -= acc_
 
 
-@njit(cache=True)
+@kernel
 def force_terms(y, u, m, w):
     """w.Phi, w.Psi (Psi0: Psi without its gammaddot and Omegadot terms), w.Theta,
-    w.bg, w.bs at the state y with inputs u (fe2flex.dynamics.inputs.input_starts),
-    after inertia_terms (docs/theory.md §3.4; the reduced hypotheses as
-    hypotheses.py says)."""
+    w.bg, w.bs (and w.Jd) at the state y with inputs u (fe2flex.dynamics.inputs.
+    input_starts), after inertia_terms (docs/theory.md §3.4; the reduced
+    hypotheses as hypotheses.py says). Scratch: w.vec's rows 0-5."""
     N, K = m.N, m.K
-    _, o_g, o_gd, o_O, _, _ = _starts(m.Nf, K)
+    _, o_g, o_gd, o_O, _, _ = state_starts(m.Nf, K)
     f = u[2 * K:2 * K + 3]
     g = u[2 * K + 3:2 * K + 6]
     om = y[OMEGA:OMEGA + 3]
     ed = y[EPS + m.Nf:EPS + m.Nf + N]
-    v1 = w.tmp[0]
-    v2 = w.tmp[1]
-    v3 = w.tmp[2]
+    v1, v2, v3, gyro, Le, Sted = w.vec[0], w.vec[1], w.vec[2], w.vec[3], w.vec[4], w.vec[5]
     if m.reduced:
         # eqs. 9-11: Psi0 = g (- omega x sum_j Iws Omega_j s_j with Di Gennaro's spins), no
         # Phi, no wheel bias terms; Theta without G and P (Singh keeps its Y term)
@@ -167,17 +166,15 @@ def force_terms(y, u, m, w):
         return
 
     # Jdot = sum_i (G_i + Y_i) epsdot_i
-    Jd6 = np.zeros(6)
+    Jd = w.Jd
     for c in range(6):
         b_ = 0.0
         for i in range(N):
             b_ += (m.G6[c, i] + w.Y[c, i]) * ed[i]
-        Jd6[c] = b_
-    Jd = np.empty((3, 3))
-    unpack_symmetric_into(Jd6, Jd)
+        set_symmetric(Jd, c, b_)
     # wheels: gyroscopic terms and the wheel equations' bias terms
-    gyro = np.zeros(3)
     for a in range(3):
+        gyro[a] = 0.0
         v1[a] = 0.0                          # h_w, the wheels' relative momentum
     s, t, Ys, Yt, Yg, Iws, gax, bg, bs = w.s, w.t, m.Ys, m.Yt, m.Yg, m.Iws, m.g, w.bg, w.bs
     for j in range(K):
@@ -195,9 +192,9 @@ def force_terms(y, u, m, w):
     for a in range(3):
         gyro[a] += v2[a]
     # c, L epsdot, S~ epsdot
-    Le = np.zeros(3)
-    Sted = np.zeros(3)
     for a in range(3):
+        Le[a] = 0.0
+        Sted[a] = 0.0
         for k in range(N):
             Le[a] += m.L[k, a] * ed[k]
             Sted[a] += w.St[a, k] * ed[k]
@@ -216,7 +213,7 @@ def force_terms(y, u, m, w):
     _theta(y, u, m, w, 1.0)
 
 
-@njit(cache=True)
+@kernel
 def evaluate_terms(y, u, m, w):
     """Every term of docs/theory.md §3 at (y, u) into w."""
     N = m.N

@@ -1,0 +1,51 @@
+"""How the kernels are compiled, and the layout functions they share (compiled once).
+
+``kernel`` is numba's njit, cached, and without numba's reference counting
+(its runtime's ``_nrt`` option off). The kernels take the model and the
+workspace as named tuples of some forty arrays; with reference counting on,
+numba increfs every array of every tuple argument when a function is entered
+and decrefs it when it returns (an atomic operation each), at each of the dozen
+calls that make one evaluation: that measured 4 us of a 7 us evaluation on a
+rigid hub with four VSCMGs (benchmarks/bench_rhs.py --baseline). Without it a
+kernel may not allocate an array (numba refuses to compile one that does, so
+this cannot be got wrong silently): scratch lives in the Workspace (terms.py),
+small vectors in scalars. The arrays a kernel sees are owned by its caller
+(Python, or a reference-counted numba function) for the whole call.
+
+A function that allocates (a workspace, the coupled route's LU) stays a plain
+``njit(cache=True)``; it may call kernels, and kernels may call it, as long as
+it returns no new array to them.
+
+``_nrt`` is a private numba option (numba's own tests and its CUDA target use
+it; it is not in the documented njit options): tested with numba 0.68.1, the
+lower bound pyproject.toml pins. Should a numba release drop it, njit raises
+KeyError ("Unrecognized options") at the first compile; should it accept and
+ignore it, a kernel that allocates would compile: tests/test_dynamics_numba.py
+checks both (a kernel runs; an allocating function under KERNEL_OPTIONS is
+refused).
+"""
+from __future__ import annotations
+
+from numba import njit
+
+from ..inputs import input_starts
+from ..layout import starts
+from ..solution import acc_starts
+
+
+#: the njit options of every kernel: cached, no reference counting (module docstring)
+KERNEL_OPTIONS = dict(cache=True, _nrt=False)
+
+
+def kernel(fn=None, **options):
+    """njit(**KERNEL_OPTIONS, **options): the decorator of every non-allocating
+    kernel (module docstring)."""
+    deco = njit(**KERNEL_OPTIONS, **options)
+    return deco if fn is None else deco(fn)
+
+
+#: layout.starts, solution.acc_starts, inputs.input_starts compiled: the layouts
+#: are written once, for the numpy and the numba paths
+state_starts = kernel(starts)
+accel_starts = kernel(acc_starts)
+inputs_starts = kernel(input_starts)
