@@ -130,10 +130,27 @@ def test_ctrl_c_interrupts_the_compiled_loop_within_a_slice():
     assert 0 < e.value.time < 1e7 and "interrupted at t = " in str(e.value)
 
 
-def test_sigint_to_a_command_line_run_is_one_line_and_leaves_no_output(tmp_path):
-    """SIGINT to `fe2flex simulate` in a subprocess: `fe2flex: interrupted at t =
-    ... s` within 0.5 s, exit 130, nothing written. (The test waits 8 s for the
-    subprocess to be integrating: imports and loading the kernels come first.)"""
+def _read_pty(fd, timeout: float) -> bytes:
+    """What the terminal fd has to read within timeout s (b"" once its other end closed)."""
+    import select
+    r, _, _ = select.select([fd], [], [], timeout)
+    if not r:
+        return b""
+    try:
+        return os.read(fd, 65536)
+    except OSError:                 # EIO: the process and its end of the terminal are gone
+        return b""
+
+
+def test_sigint_to_a_command_line_run_exits_130_within_half_a_second_with_one_line(tmp_path):
+    """SIGINT to `fe2flex simulate` in a subprocess while it integrates: the
+    process has exited (waitpid returned) with 130 within 0.5 s of the signal,
+    the last line on stderr is `fe2flex: interrupted at t = ... s` on a line of
+    its own (after the progress bar), and nothing was written. stderr is a
+    terminal, so that the progress bar, drawn after 2 s of integration, says
+    when the run is integrating (however long imports and loading the kernels
+    took on a loaded machine)."""
+    import pty
     model = tmp_path / "p.h5"
     assert run("build", ROOT / "sample_meshes" / "vscmg_pyramid.toml", "-o", model, "-q").exit_code == 0
     sc = tmp_path / "long.toml"
@@ -141,19 +158,31 @@ def test_sigint_to_a_command_line_run_is_one_line_and_leaves_no_output(tmp_path)
                   "wheel_speed = [100.0, 100.0, 100.0, 100.0]\n")
     states = tmp_path / "s.h5"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    master, slave = pty.openpty()
     p = subprocess.Popen([sys.executable, "-m", "fe2flex.cli.main", "simulate", str(model), "-s", str(sc),
-                          "--states", str(states)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
-                         text=True, cwd=tmp_path)
-    time.sleep(8)                 # imports, model, kernels loaded: integrating by now
-    assert p.poll() is None
-    t0 = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    line = p.stderr.readline()
-    latency = time.perf_counter() - t0
-    rest = p.communicate(timeout=60)[1]
-    assert line.startswith("fe2flex: interrupted at t = ") and not rest.strip(), (line, rest)
-    assert latency < 0.5, latency
+                          "--states", str(states)], stdout=subprocess.PIPE, stderr=slave, env=env, cwd=tmp_path)
+    os.close(slave)
+    try:
+        seen = b""
+        deadline = time.monotonic() + 300
+        while b" steps (" not in seen:                    # the bar: integrating
+            assert p.poll() is None and time.monotonic() < deadline, seen.decode(errors="replace")
+            seen += _read_pty(master, 1.0)
+        t0 = time.perf_counter()
+        p.send_signal(signal.SIGINT)
+        p.wait(timeout=60)
+        latency = time.perf_counter() - t0
+        while chunk := _read_pty(master, 0.5):
+            seen += chunk
+    finally:
+        os.close(master)
+        if p.poll() is None:
+            p.kill()
+    lines = [x for x in seen.decode().replace("\r\n", "\n").split("\n") if x.strip()]
+    assert lines[-1].startswith("fe2flex: interrupted at t = ") and lines[-1].endswith(" s"), lines[-3:]
+    assert sum("interrupted" in x for x in lines) == 1 and not p.stdout.read().strip()
     assert p.returncode == EXIT_INTERRUPTED
+    assert latency < 0.5, latency
     assert sorted(x.name for x in tmp_path.iterdir()) == ["long.toml", "p.h5"]
 
 

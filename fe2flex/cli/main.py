@@ -137,8 +137,34 @@ def cli():
     """fe2flex: FE modal output to an explicit flexible-spacecraft model, and its checks."""
 
 
+def _leave(code: int) -> None:
+    """End the process with ``code`` without the interpreter's teardown.
+
+    The teardown frees every module's objects one by one; with numba, llvmlite
+    and scipy loaded (simulate, demo, sweep, linearize) it took 1-3 s on this
+    machine after the last line was printed (2.2 s after Ctrl-C's one line,
+    whose goal is an exit within 0.5 s). What a normal exit does that matters
+    is done here first: other threads joined (as threading's own shutdown does),
+    the atexit handlers run (loggers, temporary files, rerun's), stdout and
+    stderr flushed. Every file a command writes is closed before the command
+    returns (atomic.py renames only closed files), so none is cut short."""
+    import atexit
+    import threading
+
+    for t in threading.enumerate():
+        if t is not threading.main_thread() and not t.daemon:
+            t.join()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):     # a closed pipe (`fe2flex ... | head`)
+            pass
+    os._exit(code)
+
+
 def main():  # console entry point
-    cli.main(prog_name="fe2flex")
+    _leave(cli.main(prog_name="fe2flex", standalone_mode=False))
 
 
 if __name__ == "__main__":

@@ -62,9 +62,10 @@ class RunProgress:
             if self.tty and p.wall >= BAR_AFTER:
                 self._draw(p)
             return
-        if p.phase == "done" and self._drawn:
-            self._draw(p)
-            self.stream.write("\n")
+        if p.phase in ("done", "stopped") and self._drawn:
+            if p.phase == "done":
+                self._draw(p)
+            self.stream.write("\n")          # the error's line (if any) on a line of its own
             self.stream.flush()
             self._drawn = False
 
@@ -75,6 +76,6 @@ class RunProgress:
         rej = f"{100.0 * p.rejected / tried:.0f} %" if tried else "-"
         line = (f"\r{self.label}[{'#' * n}{'.' * (WIDTH - n)}] t = {p.time:.4g} / {p.duration:.4g} s, "
                 f"{p.steps} steps ({rej} rejected), {p.wall:.1f} s")
+        self._drawn = True                   # first: Ctrl-C may land while the bar is written
         self.stream.write(line + "\x1b[K")
         self.stream.flush()
-        self._drawn = True

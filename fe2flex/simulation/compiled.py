@@ -135,7 +135,8 @@ class Limits:
 class Progress:
     """What a progress callback receives: phase "compile" (the kernels are being
     loaded or compiled; wall = seconds so far, 0 at the start), "integrate" (after
-    each slice) or "done"; time and duration s (simulated); steps, rejected,
+    each slice), "done", or "stopped" (the run raised: interrupted, diverging or
+    failed; time is where it stopped); time and duration s (simulated); steps, rejected,
     evaluations; wall s since the phase began."""
 
     phase: str

@@ -227,7 +227,8 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
     (FlexModel); ``hypotheses``, ``formulation``, ``integrator`` override the
     scenario's. ``progress``: called with a compiled.Progress as the run goes
     (phase "compile" before and after loading the compiled kernels, "integrate"
-    after each slice of about 0.05 s of wall time). ``options``: the
+    after each slice of about 0.05 s of wall time, "done" at the end, or
+    "stopped" when the run raises). ``options``: the
     integrator's own (``step_control``: a compiled.StepControl). Returns the
     Trajectory at the scenario's output times. Raises SimulationError when the
     run fails or diverges, errors.Interrupted on Ctrl-C (KeyboardInterrupt).
@@ -248,8 +249,14 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
     enc = encode_inputs(sc, model) if dyn.kernel is not None else None
     ctx = RunContext(sc, initial_state(dyn, sc), times, edges, enc, progress, options)
     try:
-        res = chosen.integrate(dyn, ctx)
-        traj = trajectory_from_states(dyn, times, res.Y, enc, res.hold)
+        try:
+            res = chosen.integrate(dyn, ctx)
+            traj = trajectory_from_states(dyn, times, res.Y, enc, res.hold)
+        except BaseException:
+            if progress is not None:    # a bar on a terminal ends its line before the error's
+                from .compiled import Progress
+                progress(Progress("stopped", float(ctx.clock), float(sc.duration), 0, 0, 0, 0.0))
+            raise
     except KeyboardInterrupt:
         raise Interrupted(ctx.clock) from None
     traj.hypotheses, traj.formulation = hyp, form
