@@ -22,7 +22,10 @@ from distributed import Client
 from fe2flex.errors import Interrupted
 from fe2flex.h5.sweep import DONE, read_results
 from fe2flex.sweep.execute import local_cluster, run_sweep
-from fe2flex.sweep.runner import Payload, run_one
+from fe2flex.simulation.report import run_report
+from fe2flex.simulation.run import simulate
+from fe2flex.simulation.scenario import scenario_from_text
+from fe2flex.sweep.runner import Payload, report_scalar, run_one
 from fe2flex.sweep.spec import load_plan
 from sweep_fixtures import CLOSED_LOOP, DISPERSIONS, ROOT, write_spec
 
@@ -48,6 +51,39 @@ def serial(plan):
     """The serial loop: run_one over every sample, in this process."""
     payload = Payload.of(plan)
     return [run_one(payload, k, plan.values[k]) for k in range(plan.runs)]
+
+
+def _counting_simulations():
+    """On a worker: fe2flex.simulation.run.simulate wrapped so that each call is
+    counted (run_one looks it up at each run), the count set to 0."""
+    import fe2flex.simulation.run as run
+    real = getattr(run, "uncounted_simulate", run.simulate)
+    run.uncounted_simulate, run.simulations = real, 0
+
+    def counted(*args, **kw):
+        run.simulations += 1
+        return real(*args, **kw)
+    run.simulate = counted
+
+
+def _simulations() -> int:
+    import fe2flex.simulation.run as run
+    return getattr(run, "simulations", 0)
+
+
+def _busy(dask_worker) -> int:
+    return len(dask_worker.state.executing) + len(dask_worker.state.ready)
+
+
+def count_simulations(client):
+    """Start counting the simulations every worker runs, once the tasks of an
+    interrupted sweep still running there (a cancelled task runs to its end) are
+    done; returns the function that gives the count so far."""
+    deadline = time.monotonic() + 120
+    while sum(client.run(_busy).values()) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    client.run(_counting_simulations)
+    return lambda: sum(client.run(_simulations).values())
 
 
 def assert_same_as_serial(path, plan, serial):
@@ -108,12 +144,14 @@ def test_an_interrupted_sweep_resumes_computing_only_the_missing_runs(client, pl
     first = read_results(out)
     done = int(np.sum(first.status == DONE))
     assert 60 <= done < 200
+    simulations = count_simulations(client)
     outcome = run_sweep(plan, out, client=client, batch=4)
+    assert simulations() == 200 - done
     assert (outcome.already, outcome.computed, outcome.session) == (done, 200 - done, 2)
     r = assert_same_as_serial(out, plan, serial)
     assert np.sum(r.session == 1) == done and np.sum(r.session == 2) == 200 - done
     again = run_sweep(plan, out, client=client)
-    assert (again.computed, again.already) == (0, 200)
+    assert (again.computed, again.already) == (0, 200) and simulations() == 200 - done
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "killed"])
@@ -142,7 +180,9 @@ def test_an_interrupted_or_killed_client_leaves_a_file_the_same_command_complete
         assert proc.returncode == 130, stderr
         assert stderr.strip().splitlines()[-1] == (f"fe2flex: interrupted: {done} of 200 runs done (in {out}); "
                                                     "the same command computes the rest")
+    simulations = count_simulations(client)
     outcome = run_sweep(plan, out, client=client)
+    assert simulations() == 200 - done
     assert (outcome.already, outcome.computed) == (done, 200 - done)
     assert_same_as_serial(out, plan, serial)
 
@@ -160,3 +200,30 @@ def test_a_closed_loop_sweep_of_gains_and_noise_seeds_equals_the_serial_loop(cli
     assert np.all(r.parameters["controller.seed"] == np.round(r.parameters["controller.seed"]))
     # the gains and the seed both act on the outcome
     assert len(np.unique(r.metrics["control.final_pointing_error"])) == 12
+
+
+def test_a_closed_loop_sweep_of_pd_gains_equals_scenarios_with_those_gains_written_in(client, tmp_path):
+    # PD gains near the 0.05 Hz bandwidth's on Di Gennaro's platform (J_c = diag(350, 270, 190) kg m^2:
+    # K = 2 w^2 J, C = 2 zeta w J, control/attitude.py pd_gains), each axis dispersed by a factor 0.5-1.5
+    kp, kd = np.array([70.0, 54.0, 38.0]), np.array([154.0, 119.0, 84.0])
+    gains = CLOSED_LOOP + f"kp = {kp.tolist()}\nkd = {kd.tolist()}\n"
+    body = "".join(f'[[dispersion]]\nparameter = "controller.{k}[{a}]"\ndistribution = "uniform"\n'
+                   f"low = {0.5 * float(g[a])!r}\nhigh = {1.5 * float(g[a])!r}\n"
+                   for k, g in (("kp", kp), ("kd", kd)) for a in range(3))
+    plan = load_plan(write_spec(tmp_path, body, scenario=gains, runs=8, sampling="latin-hypercube"))
+    assert [p.name for p in plan.parameters] == [f"controller.{k}[{a}]" for k in ("kp", "kd") for a in range(3)]
+    run_sweep(plan, tmp_path / "r.h5", client=client, batch=2)
+    r = read_results(tmp_path / "r.h5")
+    assert np.all(r.status == DONE)
+    # the independent route: each sample's gains written into the scenario's text, simulated as `simulate` does
+    model = plan.model
+    for k in range(plan.runs):
+        v = plan.values[k]
+        text = CLOSED_LOOP + f"kp = {v[:3].tolist()}\nkd = {v[3:].tolist()}\n"
+        sc = scenario_from_text(text)
+        report = run_report(model, sc, simulate(model, sc))
+        for m in plan.metrics:
+            assert r.metrics[m.name][k] == report_scalar(report, m.name) or (
+                np.isnan(r.metrics[m.name][k]) and np.isnan(report_scalar(report, m.name))), (k, m.name)
+    # the gains act: no two runs settle to the same pointing error
+    assert len(np.unique(r.metrics["control.final_pointing_error"])) == plan.runs

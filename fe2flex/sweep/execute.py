@@ -16,7 +16,6 @@ another spec, scenario or model is refused, or started over with ``restart``).
 from __future__ import annotations
 
 import logging
-import math
 import os
 import signal
 import threading
@@ -28,19 +27,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Fe2flexError, Interrupted, ParameterError
+from .batching import Batcher
 from .runner import Payload, run_batch
 
-#: runs per task at most when the batch size is chosen (a batch is retried whole)
-MAX_AUTO_BATCH = 64
-#: tasks per worker the automatic batch size aims at (load balance, progress)
-TASKS_PER_WORKER = 8
+#: tasks kept in flight per worker: one running, one waiting on it (no idle gap
+#: while a result travels back and the next task is submitted)
+IN_FLIGHT_PER_WORKER = 2
+#: s between two looks at the cluster's worker count (a user's cluster may grow or shrink)
+WORKER_COUNT_EVERY = 5.0
 
 
 @dataclass
 class SweepOutcome:
     """What one invocation did: runs in the sweep, computed now, already done
-    before, failed (over the whole file), session number, workers, batch size,
-    wall s."""
+    before, failed (over the whole file), session number, workers, batch (the
+    most runs a task held), wall s."""
 
     runs: int
     computed: int
@@ -83,15 +84,6 @@ def prepare_results(plan, path, restart: bool = False) -> bool:
     return False
 
 
-def auto_batch(pending: int, workers: int) -> int:
-    """Runs per task: about TASKS_PER_WORKER tasks per worker, at most MAX_AUTO_BATCH runs."""
-    return max(1, min(MAX_AUTO_BATCH, math.ceil(pending / max(1, workers * TASKS_PER_WORKER))))
-
-
-def _batches(pending: np.ndarray, size: int) -> list[np.ndarray]:
-    return [pending[a:a + size] for a in range(0, len(pending), size)]
-
-
 def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None = None, client=None,
               batch: int | None = None, restart: bool = False, progress=None, on_batch=None) -> SweepOutcome:
     """Run every pending run of ``plan`` and write it to the results file at
@@ -99,7 +91,7 @@ def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None =
     (None: one per core; 0: no Dask, a serial loop here); scheduler: the address
     of a running Dask scheduler ("tcp://HOST:8786"); client: a distributed.Client
     to use (neither started nor closed here); batch: runs per task (None or 0:
-    the spec's, else auto_batch); progress(done, total): after each batch;
+    the spec's, else automatic: fe2flex.sweep.batching); progress(done, total): after each batch;
     on_batch(outcome): likewise, after the batch is on disk."""
     from ..h5.sweep import FAILED, PENDING, ResultsWriter
     if workers is not None and workers < 0:
@@ -111,10 +103,10 @@ def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None =
     with ResultsWriter(path) as out:
         status = out.status()
         pending = np.flatnonzero(status == PENDING)
-        n_workers = 0 if workers == 0 and client is None and scheduler is None else (workers or os.cpu_count() or 1)
-        size = batch or plan.spec.batch or auto_batch(len(pending), max(n_workers, 1))
+        serial = workers == 0 and client is None and scheduler is None
+        batcher = Batcher(pending, batch or plan.spec.batch, history_bytes(plan))
         outcome = SweepOutcome(plan.runs, 0, plan.runs - len(pending), int(np.sum(status == FAILED)), out.session,
-                               n_workers, size, 0.0)
+                               0 if serial else (workers or os.cpu_count() or 1), 0, 0.0)
         written = np.zeros(plan.runs, dtype=bool)
         written[status != PENDING] = True
 
@@ -124,34 +116,44 @@ def run_sweep(plan, path, *, workers: int | None = None, scheduler: str | None =
             out.write(fresh)
             for r in fresh:
                 written[r.index] = True
+            batcher.learn(fresh)
             outcome.computed += len(fresh)
             outcome.failed += sum(r.status == FAILED for r in fresh)
+            outcome.batch = batcher.largest
             outcome.wall = _time.perf_counter() - t0
             if progress is not None:
                 progress(outcome.already + outcome.computed, plan.runs)
             if on_batch is not None:
                 on_batch(outcome)
 
-        batches = _batches(pending, size)
         try:
-            if not batches:
+            if not batcher.left:
                 pass
-            elif n_workers == 0:
+            elif serial:
                 payload = Payload.of(plan)
-                for idx in batches:
+                while (idx := batcher.take(1)) is not None:
                     record(run_batch(payload, idx, plan.values[idx]))
             else:
-                outcome.workers = _on_dask(plan, batches, record, workers, scheduler, client)
+                outcome.workers = _on_dask(plan, batcher, record, workers, scheduler, client)
         except KeyboardInterrupt:
             done = int(np.sum(out.status() != PENDING))     # the file's word: what is on disk is done
             raise Interrupted(None, f"interrupted: {done} of {plan.runs} runs done (in {path}); the same command "
                               "computes the rest") from None
+        outcome.batch = batcher.largest
         outcome.wall = _time.perf_counter() - t0
     return outcome
 
 
-def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
-    """Run the batches on Dask; returns the number of workers."""
+def history_bytes(plan) -> int:
+    """Bytes of histories one run of ``plan`` keeps."""
+    nh = len(plan.history_times)
+    return int(sum(8 * nh * int(np.prod(shape, dtype=np.int64)) for _, _, shape in plan.histories))
+
+
+def _on_dask(plan, batcher, record, workers, scheduler, client) -> int:
+    """Run the batcher's tasks on Dask, IN_FLIGHT_PER_WORKER tasks in flight per
+    worker (the batcher sizes each from the runs finished so far), each task's
+    results gathered as it finishes; returns the number of workers."""
     try:
         from distributed import Client, as_completed
     except ImportError:
@@ -167,28 +169,38 @@ def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
         else:
             cluster = local_cluster(workers or os.cpu_count() or 1)
             client = Client(cluster)
-    futures = []
+    flight = {}                   # the tasks submitted and not yet recorded: future -> its runs
     try:
         n = _worker_count(client)
         payload = client.scatter(Payload.of(plan), broadcast=True, hash=False)
         # one key per task of this invocation: never the key of another sweep's or session's task
         tag = f"fe2flex-sweep-{plan.digest[:12]}-{uuid.uuid4().hex[:8]}"
-        futures = [client.submit(run_batch, payload, idx, plan.values[idx], key=f"{tag}-{idx[0]}", pure=False)
-                   for idx in batches]
-        for fut in as_completed(futures):
-            try:
-                results = fut.result()
-            except Exception as e:
-                if type(e).__name__ == "KilledWorker":
-                    raise Fe2flexError(f"the runs from {batches[futures.index(fut)][0]} on killed their worker "
-                                       f"{_allowed_failures()} times (out of memory?): {e}") from None
-                raise
+        done = as_completed(loop=client.loop, with_results=True, raise_errors=False)
+
+        def top_up(slots: int) -> None:
+            while len(flight) < slots and (idx := batcher.take(slots)) is not None:
+                fut = client.submit(run_batch, payload, idx, plan.values[idx], key=f"{tag}-{idx[0]}", pure=False)
+                flight[fut] = idx
+                done.add(fut)
+
+        counted = _time.monotonic()
+        top_up(IN_FLIGHT_PER_WORKER * max(n, 1))
+        for fut, results in done:
+            idx = flight.pop(fut)
+            if isinstance(results, BaseException):
+                if type(results).__name__ == "KilledWorker":
+                    raise Fe2flexError(f"the runs from {idx[0]} on killed their worker {_allowed_failures()} times "
+                                       f"(out of memory?): {results}") from None
+                raise results
             record(results)
             fut.release()
+            if _time.monotonic() - counted > WORKER_COUNT_EVERY:
+                n, counted = _worker_count(client), _time.monotonic()
+            top_up(IN_FLIGHT_PER_WORKER * max(n, 1))
         return n
     finally:
-        if futures:
-            client.cancel(futures)
+        if flight:
+            client.cancel(list(flight))
         if own:
             client.close()
             if cluster is not None:
@@ -196,8 +208,13 @@ def _on_dask(plan, batches, record, workers, scheduler, client) -> int:
 
 
 #: Dask settings of the LocalCluster: no statistical profiler (a thread sampling
-#: each worker's stack every 10 ms: CPU taken from the runs for a profile no one reads)
-LOCAL_CONFIG = {"distributed.worker.profile.enabled": False}
+#: each worker's stack every 10 ms: CPU taken from the runs for a profile no one reads),
+#: and the event loops' health check, system monitor and nanny's memory check woken less
+#: often (20 ms, 0.5 s, 0.1 s by default: an idle 2-worker cluster took 100 ms of CPU per
+#: second, 25 ms with these, measured with psutil)
+LOCAL_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "200ms",
+                "distributed.admin.system-monitor.interval": "2s",
+                "distributed.worker.memory.monitor-interval": "1s"}
 
 
 def local_cluster(n: int):
