@@ -12,9 +12,11 @@ this cannot be got wrong silently): scratch lives in the Workspace (terms.py),
 small vectors in scalars. The arrays a kernel sees are owned by its caller
 (Python, or a reference-counted numba function) for the whole call.
 
-A function that allocates (a workspace, the coupled route's LU) stays a plain
-``njit(cache=True)``; it may call kernels, and kernels may call it, as long as
-it returns no new array to them.
+A function that allocates (a workspace, the coupled route's LU) is an
+``njit(cache=True, _nrt=True)``, the runtime asked for in so many words (numba
+inherits an unset ``_nrt`` from the caller: under a kernel's ``_nrt=False`` it
+would refuse to compile); it may call kernels, and kernels may call it, as long
+as it returns no new array to them.
 
 ``_nrt`` is a private numba option (numba's own tests and its CUDA target use
 it; it is not in the documented njit options): tested with numba 0.68.1, the

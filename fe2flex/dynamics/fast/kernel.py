@@ -27,7 +27,7 @@ def explicit_kernel(y, u, m, w, ydot, acc):
     state_rate(y, u, m, acc, w.R, ydot)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=True)
 def coupled_kernel(y, u, m, w, ydot, acc):
     """As explicit_kernel, by the reference route of docs/theory.md §5 (it
     allocates: not a kernel of jit.py's kind)."""

@@ -166,7 +166,7 @@ def _wheel_dof(Mb, r, row, iw, axis, inertia, mode, value, bias):
     return row
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=True)
 def coupled_solve(m, w, u, acc):
     """As explicit_solve, by the reference route of docs/theory.md §5: the mass
     matrix over the free unknowns (a, omegadot, epsddot, torque-driven gammaddot
