@@ -118,6 +118,8 @@ def test_killing_a_worker_mid_sweep_still_yields_every_run_exactly_once(client, 
         if killed or outcome.computed < 20:
             return
         busy = [w for w, keys in client.processing().items() if keys]
+        if not busy:        # every task in flight finished already: try again after the next one
+            return
         pids = client.run(os.getpid)
         killed["address"], killed["pid"] = busy[0], pids[busy[0]]
         os.kill(killed["pid"], signal.SIGKILL)

@@ -119,6 +119,64 @@ def test_a_misaligned_wheel_turns_its_gimbal_and_spin_axes_together(seed, theta)
     assert np.array_equal(w1.position, w0.position) and np.array_equal(got.inertia, base.inertia)
 
 
+# -- the dispersions against the transformation rules of docs/theory.md §2.6 -------------------
+# Each dispersion is defined on what does not depend on the frame or the modes' normalisation
+# (the structure's density, its inertia about its own centre of mass, each mode's frequency and
+# damping ratio, a rotation of a wheel's axes), so dispersing then moving the origin, turning the
+# axes or rescaling the modes equals doing it the other way round.
+def model_parameters(N, K, axes_alike=False):
+    inertia = [P("structure", "inertia", a) for a in range(3)]
+    return ([P("structure", "mass")] + inertia + [P("modes", "frequency", i) for i in range(N)]
+            + [P("modes", "damping_ratio", i, kind="value") for i in range(N)]
+            + [P("wheels", "misalignment", a, wheel=j, kind="value") for j in range(K) for a in range(3)])
+
+
+def model_values(rng, N, K, axes_alike=False):
+    inertia = np.full(3, rng.uniform(0.7, 1.3)) if axes_alike else rng.uniform(0.9, 1.1, 3)
+    return np.concatenate(([rng.uniform(0.5, 2.0)], inertia, rng.uniform(0.7, 1.4, N), rng.uniform(0.0, 0.2, N),
+                           rng.normal(scale=0.05, size=3 * K)))
+
+
+def assert_same_spacecraft(a, b, rtol=1e-11):
+    assert_models_close(a, b, rtol)
+    for k in ("position", "gimbal_axis", "spin_axis"):
+        assert np.allclose(getattr(a.wheels, k), getattr(b.wheels, k), rtol=0, atol=1e-13), k
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=SEEDS, d=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3))
+def test_every_model_dispersion_commutes_with_moving_the_origin(seed, d):
+    rng = np.random.default_rng(seed)
+    base = point_cloud_model(rng, N=3, K=2)
+    params, v = model_parameters(3, 2), model_values(rng, 3, 2)
+    assert_same_spacecraft(dispersed_model(base.translated(d), params, v), dispersed_model(base, params, v).translated(d))
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=SEEDS)
+def test_the_dispersions_commute_with_turning_the_axes_a_misalignment_turning_as_a_vector(seed):
+    rng = np.random.default_rng(seed)
+    base = point_cloud_model(rng, N=3, K=2)
+    R = Rotation.random(random_state=seed).as_matrix()
+    # one inertia factor on every axis (a factor per body axis names the axes); the rotation vector
+    # of a misalignment has components in body axes: it turns as a vector, theta' = R theta
+    params, v = model_parameters(3, 2), model_values(rng, 3, 2, axes_alike=True)
+    v_turned = v.copy()
+    v_turned[-6:] = (np.asarray(v[-6:]).reshape(2, 3) @ R.T).reshape(-1)
+    assert_same_spacecraft(dispersed_model(base.rotated(R), params, v_turned),
+                           dispersed_model(base, params, v).rotated(R))
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=SEEDS, a=st.lists(st.floats(0.2, 5.0) | st.floats(-5.0, -0.2), min_size=3, max_size=3))
+def test_the_dispersions_do_not_depend_on_how_the_modes_are_normalised(seed, a):
+    rng = np.random.default_rng(seed)
+    base = point_cloud_model(rng, N=3, K=2)
+    params, v = model_parameters(3, 2), model_values(rng, 3, 2)
+    assert_same_spacecraft(dispersed_model(base.scaled_modes(a), params, v),
+                           dispersed_model(base, params, v).scaled_modes(a))
+
+
 def test_an_inertia_against_the_triangle_inequality_is_named():
     base = point_cloud_model(np.random.default_rng(1), N=2, K=0)
     assert model_problems(base) == []
