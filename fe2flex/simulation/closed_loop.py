@@ -171,7 +171,7 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
     method = integrator or sc.integrator
     K, N = model.n_wheels, model.n_modes
     dyn = _dynamics(model, sc2, hyp, form)
-    chosen = choose_integrator(dyn, method)
+    chosen = choose_integrator(dyn, method, sc2, float(cfg["period"]))
     compiled_loop = chosen.loop == "compiled"
     if not compiled_loop:
         dyn = _held_dynamics(model, sc2, hyp, form)
@@ -190,7 +190,8 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
     Y = np.empty((len(times), len(y0)))
     Y[0] = y0
     clock = {"t": 0.0, "controller": 0.0}
-    stepper = _CompiledStepper(dyn, enc, y0, sc2, options) if compiled_loop else _ScipyStepper(dyn, sc2, chosen)
+    stepper = _CompiledStepper(dyn, enc, y0, sc2, options, chosen) if compiled_loop else \
+        _ScipyStepper(dyn, sc2, chosen)
     t_start = _time.perf_counter()
     try:
         y = y0
@@ -307,15 +308,17 @@ def _held_dynamics(model, sc, hyp, form) -> _HeldDynamics:
 class _CompiledStepper:
     """One CompiledRun carried from sample to sample (compiled.py's docstring)."""
 
-    def __init__(self, dyn, enc, y0, sc, options):
+    def __init__(self, dyn, enc, y0, sc, options, chosen):
         from . import compiled
         rtol = max(float(sc.rtol), compiled.RTOL_FLOOR)
         self.messages = [] if rtol == sc.rtol else [f"rtol {sc.rtol:g} is too small, raised to {rtol:g}"]
-        compiled.warm_up(dyn, enc, y0)
-        self.run = compiled.CompiledRun(dyn, enc, y0, 0.0, rtol=rtol, atol=float(sc.atol),
-                                        control=options.get("step_control", compiled.DEFAULT_CONTROL),
-                                        limits=compiled.Limits.of(dyn.model, "energy" in dyn.conserves),
-                                        max_steps=int(sc.max_steps), t_final=float(sc.duration))
+        run_type, warm_up = chosen.runner()      # run.CompiledDOP853: DOP853's or the stiff one's
+        warm_up(dyn, enc, y0)
+        self.run = run_type(dyn, enc, y0, 0.0, rtol=rtol, atol=float(sc.atol),
+                            control=options.get("step_control", compiled.DEFAULT_CONTROL),
+                            limits=compiled.Limits.of(dyn.model, "energy" in dyn.conserves),
+                            max_steps=int(sc.max_steps), t_final=float(sc.duration))
+        self.messages += [getattr(chosen, "note", "")] if getattr(chosen, "note", "") else []
         self.success = compiled.SUCCESS_MESSAGE
 
     def step(self, u, edges, times, Y, y):

@@ -228,8 +228,7 @@ class CompiledRun:
         start = _time.perf_counter()
         while True:
             n0, t0 = self.evaluations, _time.perf_counter()
-            status = dop853.advance(self.coupled, self.model, self.work, self.enc, self.u_hold, self.buf, st,
-                                    edges, times, Y, self.ctl, self.lim, float(self.budget))
+            status = self._loop(edges, times, Y)
             dt = _time.perf_counter() - t0
             done = self.evaluations - n0
             if dt > 0 and done > 0:
@@ -241,6 +240,11 @@ class CompiledRun:
                 return
             if status != dop853.SLICE:
                 raise SimulationError(self._failure(status))
+
+    def _loop(self, edges, times, Y) -> int:
+        """One slice of the compiled loop (a subclass swaps the scheme: stiff.StiffRun)."""
+        return dop853.advance(self.coupled, self.model, self.work, self.enc, self.u_hold, self.buf, self.st,
+                              edges, times, Y, self.ctl, self.lim, float(self.budget))
 
     def _failure(self, status: int) -> str:
         t = self.t

@@ -3,7 +3,9 @@ motor torques, energy, work and momenta at every output sample (docs/theory.md �
 
 Integrators, by the scenario's ``integrator`` name (schemas/scenario.md):
 "DOP853" is the compiled DOP853 loop (compiled.py, dop853.py) when the dynamics
-run on the numba backend (numba importable), else scipy's DOP853; "scipy-DOP853"
+run on the numba backend (numba importable), else scipy's DOP853; "stiff" the
+same loop with the linear modal part advanced exactly (stiff.py, docs/theory.md
+§9); "auto" one of the two by stiff_choice.choose (§9.5); "scipy-DOP853"
 is always scipy's (the reference the compiled loop is tested against); "RK45",
 "RK23", "Radau", "BDF", "LSODA" are solve_ivp's methods. INTEGRATORS maps each
 name to the integrators that can serve it, in order of preference: another
@@ -22,6 +24,7 @@ the full mass matrix per sample); tests pin the two equal to 1e-12.
 """
 from __future__ import annotations
 
+import copy
 import time as _time
 from dataclasses import dataclass, field
 from typing import Callable, Protocol
@@ -101,12 +104,24 @@ class Integrator(Protocol):
 
 
 class CompiledDOP853:
-    """compiled.CompiledRun over the whole scenario, in slices."""
+    """compiled.CompiledRun over the whole scenario, in slices; scheme "stiff":
+    stiff.StiffRun, the same loop with the linear modal part advanced exactly."""
 
     loop = "compiled"
 
+    def __init__(self, scheme: str = "DOP853"):
+        self.scheme = scheme
+
     def available(self, dyn) -> bool:
         return dyn.kernel is not None
+
+    def runner(self):
+        """(the run class, its warm_up) of this scheme (compiled.py's docstring)."""
+        if self.scheme == "stiff":
+            from . import stiff
+            return stiff.StiffRun, stiff.warm_up
+        from . import compiled
+        return compiled.CompiledRun, compiled.warm_up
 
     def integrate(self, dyn, ctx: RunContext) -> Integration:
         from . import compiled
@@ -118,14 +133,16 @@ class CompiledDOP853:
             rtol = compiled.RTOL_FLOOR
         if ctx.progress is not None:
             ctx.progress(compiled.Progress("compile", 0.0, sc.duration, 0, 0, 0, 0.0))
-        spent, fresh = compiled.warm_up(dyn, ctx.enc, ctx.y0)
+        run_type, warm_up = self.runner()
+        spent, fresh = warm_up(dyn, ctx.enc, ctx.y0)
         if ctx.progress is not None:
             ctx.progress(compiled.Progress("compile", 0.0, sc.duration, 0, 0, 0, spent,
                                            "compiled" if fresh else "loaded"))
-        run = compiled.CompiledRun(dyn, ctx.enc, ctx.y0, 0.0, rtol=rtol, atol=float(sc.atol),
+        run = run_type(dyn, ctx.enc, ctx.y0, 0.0, rtol=rtol, atol=float(sc.atol),
                                    control=ctx.options.get("step_control", compiled.DEFAULT_CONTROL),
                                    limits=compiled.Limits.of(dyn.model, "energy" in dyn.conserves),
                                    max_steps=int(sc.max_steps), t_final=float(sc.duration))
+        messages += getattr(run, "notes", [])
         Y = np.empty((len(ctx.times), len(ctx.y0)))
         Y[0] = ctx.y0
 
@@ -203,16 +220,30 @@ class ScipyIVP:
 #: integrator name -> the integrators that can serve it, the first available wins
 INTEGRATORS: dict[str, tuple] = {
     "DOP853": (CompiledDOP853(), ScipyIVP("DOP853")),
+    "stiff": (CompiledDOP853("stiff"),),
     "scipy-DOP853": (ScipyIVP("DOP853"),),
     **{m: (ScipyIVP(m),) for m in ("RK45", "RK23", "Radau", "BDF", "LSODA")},
 }
 
 
-def choose_integrator(dyn, name: str):
-    """The integrator that runs ``name`` for the Dynamics ``dyn``."""
+def choose_integrator(dyn, name: str, scenario=None, shortest_segment: float | None = None):
+    """The integrator that runs ``name`` for the Dynamics ``dyn``; "auto" (with the
+    fitted ``scenario``): "stiff" or "DOP853" by stiff_choice.choose, the reason in
+    the integrator's ``note``."""
+    note = ""
+    if name == "auto" and scenario is not None:
+        from .stiff_choice import choose
+        name, note = choose(dyn, scenario, shortest_segment) if dyn.kernel is not None else \
+            ("DOP853", "auto: DOP853 (the stiff integrator is compiled: it needs numba)")
     if name not in INTEGRATORS:
-        raise ScenarioError(f"integrator: {name!r} is not one of {', '.join(INTEGRATORS)}")
-    return next(i for i in INTEGRATORS[name] if i.available(dyn))
+        raise ScenarioError(f"integrator: {name!r} is not one of {', '.join(['auto', *INTEGRATORS])}")
+    chosen = next((i for i in INTEGRATORS[name] if i.available(dyn)), None)
+    if chosen is None:
+        raise ScenarioError(f"integrator: {name!r} runs compiled only and needs numba (pip install numba)")
+    if note:
+        chosen = copy.copy(chosen)
+        chosen.note = note
+    return chosen
 
 
 def uses_compiled_loop(dyn, method: str) -> bool:
@@ -243,7 +274,7 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
     form = formulation or sc.formulation
     method = integrator or sc.integrator
     dyn = make_dynamics(model, sc, hypotheses=hyp, formulation=form)
-    chosen = choose_integrator(dyn, method)
+    chosen = choose_integrator(dyn, method, sc)
     times = sc.output_times
     edges = np.concatenate([[0.0], sc.breakpoints(), [sc.duration]])
     enc = encode_inputs(sc, model) if dyn.kernel is not None else None
@@ -261,7 +292,8 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
         raise Interrupted(ctx.clock) from None
     traj.hypotheses, traj.formulation = hyp, form
     traj.n_rhs, traj.wall_time = res.nfev, res.wall
-    traj.info.update(integrator=method, loop=res.loop, messages=res.messages, n_modes=dyn.layout.N,
+    messages = ([chosen.note] if getattr(chosen, "note", "") else []) + res.messages
+    traj.info.update(integrator=method, loop=res.loop, messages=messages, n_modes=dyn.layout.N,
                      n_wheels=dyn.layout.K, rtol=sc.rtol, atol=sc.atol)
     if res.accepted is not None:
         traj.info.update(accepted_steps=res.accepted, rejected_steps=res.rejected)

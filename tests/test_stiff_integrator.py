@@ -1,0 +1,289 @@
+"""The stiff-mode integrator (fe2flex.simulation.stiff, docs/theory.md §9): DOP853
+with the linear modal part advanced exactly. Its flow is the exponential of the
+part it takes out, it is DOP853 itself when there is no modal part, it agrees
+with DOP853 at tight tolerance on the plate (free and hub-clamped) and on the
+four-VSCMG sample, driven and damped, and the drifts a run reports are the ones
+its states have."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import expm
+
+from fe2flex import extract
+from fe2flex.dynamics import numba_available
+from fe2flex.simulation.run import make_dynamics, simulate
+from fe2flex.simulation.scenario import scenario_from_text
+
+from test_compiled_integrator import STATES, assert_same_run
+from test_simulation_conservation import DRIVEN, FREE, drifts, vscmg_model
+
+pytestmark = pytest.mark.skipif(not numba_available(), reason="numba not installed")
+
+SAMPLES = Path(__file__).resolve().parent.parent / "sample_meshes" / "calculix"
+_models: dict = {}
+
+
+def plate(job="plate_free", zeta=0.0):
+    if job not in _models:
+        _models[job] = extract(SAMPLES / f"{job}.frd")[0]
+    m = _models[job]
+    if zeta:
+        w = 2 * np.pi * m.frequency
+        from dataclasses import replace
+        m = replace(m, modal_damping=np.diag(2 * zeta * w * np.diag(m.modal_mass)))
+    return m
+
+
+#: the plate spinning and tumbling with all 8 modes moving (mass-normalised: eps in
+#: kg^1/2 m, so 1e-4 is ~0.1 mm at the corners)
+PLATE = """
+[simulation]
+duration = {duration}
+output_step = 0.002
+rtol = {rtol}
+atol = 1e-13
+[initial]
+omega = [0.3, -0.2, 1.0]
+velocity = [0.01, 0.02, 0.0]
+eps = [1e-4, -2e-4, 1e-4, 0.5e-4, 1e-4, -1e-4, 0.3e-4, 1e-4]
+eps_dot = [0.0, 0.01, 0.0, -0.01, 0.02, 0.0, 0.0, 0.01]
+"""
+
+#: modal forces on the lowest and the top mode, a ramp and a step (internal to the
+#: body: P and H stay constant, E - E0 balances their work and the damping's, §6)
+DRIVE = """
+[[input]]
+load = "modal"
+mode = 0
+profile = "ramp"
+start = 0.0
+end = 0.04
+after = 0.5
+[[input]]
+load = "modal"
+mode = 7
+profile = "step"
+time = 0.03
+after = 0.2
+"""
+
+
+def assert_same_states(a, b, tol):
+    """assert_same_run (tests/test_compiled_integrator.py) over the states a run has."""
+    for name in STATES:
+        x, y = getattr(a, name), getattr(b, name)
+        if y.size:
+            np.testing.assert_allclose(x, y, rtol=0, atol=3 * tol * max(1.0, np.max(np.abs(y))), err_msg=name)
+
+
+def plate_run(integrator, rtol, duration=0.06, job="plate_free", zeta=0.0, drive=""):
+    model = plate(job, zeta)
+    sc = scenario_from_text(PLATE.format(duration=duration, rtol=rtol) + drive)
+    return model, simulate(model, sc, integrator=integrator)
+
+
+# -- the flow -------------------------------------------------------------------
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.0, 1e7), st.floats(0.0, 5e3), st.floats(-0.05, 0.05))
+def test_oscillator_flow_is_the_exponential_of_its_2x2_matrix(w2, a, tau):
+    from fe2flex.simulation.stiff_flow import oscillator
+    out = np.empty(4)
+    oscillator(w2, a, tau, out)
+    want = expm(tau * np.array([[0.0, 1.0], [-w2, -2.0 * a]]))
+    scale = np.abs(want).max()
+    np.testing.assert_allclose(out.reshape(2, 2), want, rtol=0, atol=1e-9 * scale)
+
+
+def _linear_part(model, text):
+    from fe2flex.simulation.compiled import CompiledRun
+    from fe2flex.simulation.inputs import encode_inputs
+    from fe2flex.simulation.run import initial_state
+    from fe2flex.simulation.stiff_flow import linear_part
+    sc = scenario_from_text(text).fitted(model)
+    dyn = make_dynamics(model, sc)
+    run = CompiledRun(dyn, encode_inputs(sc, model), initial_state(dyn, sc), 0.0, rtol=1e-9, atol=1e-12)
+    return run, linear_part(run, run.y, 0.0)[0]
+
+
+@pytest.mark.parametrize("job", ["plate_free", "plate_hub_clamped"])
+def test_the_flow_is_generated_by_the_part_the_remainder_takes_out(job):
+    # d/dtau exp(tau L) y at 0 is L y, the very thing subtract_linear removes from f:
+    # the scheme's two halves describe one L (else it would not be consistent)
+    from fe2flex.simulation.stiff_flow import flow, flow_work, oscillator, subtract_linear
+    run, lin = _linear_part(plate(job, zeta=0.01), PLATE.format(duration=1.0, rtol=1e-9))
+    assert lin.n == 8
+    rng = np.random.default_rng(1)
+    y = run.y
+    y[lin.eps:lin.eps + 8] = 1e-4 * rng.standard_normal(8)
+    y[lin.epsdot:lin.epsdot + 8] = 1e-1 * rng.standard_normal(8)
+    fw = flow_work(lin)
+    coef = np.empty((8, 4))
+    h = 1e-7
+    ends = []
+    for tau in (h, -h):
+        for j in range(8):
+            oscillator(lin.w2[j], lin.a[j], tau, coef[j])
+        out = np.empty_like(y)
+        flow(lin, coef, y, out, fw)
+        ends.append(out)
+    rate = (ends[0] - ends[1]) / (2 * h)           # central difference: O(h^2 |L|^3 y)
+    Ly = np.zeros_like(y)
+    subtract_linear(lin, y, Ly, fw)
+    np.testing.assert_allclose(rate, -Ly, rtol=0, atol=1e-6 * np.abs(Ly).max())
+    # and the flow composes: exp(2 tau L) = exp(tau L) exp(tau L)
+    for j in range(8):
+        oscillator(lin.w2[j], lin.a[j], 1e-3, coef[j])
+    once = np.empty_like(y)
+    flow(lin, coef, y, once, fw)
+    flow(lin, coef, once, once, fw)
+    for j in range(8):
+        oscillator(lin.w2[j], lin.a[j], 2e-3, coef[j])
+    twice = np.empty_like(y)
+    flow(lin, coef, y, twice, fw)
+    np.testing.assert_allclose(once, twice, rtol=0, atol=1e-12 * np.abs(y).max())
+
+
+def test_linear_part_has_the_coupled_frequencies_of_the_hub_clamped_plate():
+    # docs/theory.md §9: the oscillators' frequencies solve k phi = w^2 M_eff phi with
+    # M_eff the modal mass less what the free platform takes (§2.7, §4.1): above the
+    # clamped ones (M_eff <= m), equal to them for the free plate (L = S = 0)
+    # (at rest and undeformed: away from it M_eff has the O(eps) terms of §3.2)
+    rest = "[simulation]\nduration = 1.0\n"
+    free = plate("plate_free")
+    _, lin = _linear_part(free, rest)
+    np.testing.assert_allclose(np.sqrt(lin.w2) / (2 * np.pi), free.frequency, rtol=1e-6)
+    hub = plate("plate_hub_clamped")
+    _, lin = _linear_part(hub, rest)
+    m, k, L, S = hub.modal_mass, hub.modal_stiffness, hub.L, hub.S
+    J, M, c0 = hub.inertia, hub.mass, hub.first_moment
+    from fe2flex.model import skew
+    R = np.block([[M * np.eye(3), -skew(c0)], [skew(c0), J]])
+    LS = np.vstack([L.T, S.T])                          # (6, N)
+    Meff = m - LS.T @ np.linalg.solve(R, LS)
+    from scipy.linalg import eigh
+    want = np.sqrt(eigh(k, Meff, eigvals_only=True))
+    np.testing.assert_allclose(np.sqrt(lin.w2), want, rtol=1e-9)
+    assert np.all(np.sqrt(lin.w2) / (2 * np.pi) > hub.frequency * (1 + 1e-3))
+
+
+# -- whole runs -------------------------------------------------------------------
+def test_stiff_without_modes_is_dop853_step_for_step():
+    # the rigid hypothesis has no modal part (L = 0): the scheme is DOP853's own
+    model = vscmg_model(zeta=0.02)
+    sc = scenario_from_text(DRIVEN.format(duration=6.0, formulation="explicit"))
+    a = simulate(model, sc, integrator="stiff", hypotheses="rigid")
+    b = simulate(model, sc, integrator="DOP853", hypotheses="rigid")
+    assert (a.n_rhs, a.info["accepted_steps"], a.info["rejected_steps"]) == \
+        (b.n_rhs, b.info["accepted_steps"], b.info["rejected_steps"])
+    for name in STATES:
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=1e-13, atol=1e-13, err_msg=name)
+
+
+@pytest.mark.parametrize("job", ["plate_free", "plate_hub_clamped"])
+def test_stiff_agrees_with_dop853_on_the_plate_at_tight_tolerance(job):
+    _, a = plate_run("stiff", 1e-12, job=job)
+    _, b = plate_run("DOP853", 1e-12, job=job)
+    # both to within their global error: DOP853 over ~50 periods of the 781 Hz mode at
+    # rtol 1e-12 (a few 1e-10 of the modal scale; the stiff one turns the modes exactly)
+    assert_same_states(a, b, 1e-9)
+    assert a.n_rhs < b.n_rhs / 2
+
+
+def test_stiff_agrees_with_dop853_on_the_driven_damped_vscmg_sample():
+    # four VSCMGs (torque- and acceleration-driven axes, every profile kind), damped
+    # modes with L, S and P non-zero: the linear part couples to the platform and wheels
+    model = vscmg_model(zeta=0.02)
+    sc = scenario_from_text(DRIVEN.format(duration=8.0, formulation="explicit").replace(
+        "rtol = 1e-12", "rtol = 1e-11"))
+    a = simulate(model, sc, integrator="stiff")
+    b = simulate(model, sc, integrator="DOP853")
+    assert_same_run(a, b, 1e-9)
+    d = drifts(a, model)
+    assert d["angular_momentum"] < 1e-9 and d["linear_momentum"] < 1e-9 and d["energy"] < 1e-9, d
+
+
+def _energy_drift_from_states(model, traj):
+    """E − E0 − W over the run from the numpy reference energy (core.Dynamics.energy,
+    the full mass matrix) of the returned states: not the run's own diagnostics."""
+    sc = scenario_from_text(PLATE.format(duration=1.0, rtol=1e-9)).fitted(model)
+    dyn = make_dynamics(model, sc)
+    lay = dyn.layout
+    E = []
+    for n in range(len(traj.time)):
+        y = lay.pack(position=traj.position[n], velocity=traj.velocity[n], quaternion=traj.quaternion[n],
+                     omega=traj.omega[n], eps=traj.eps[n], eps_dot=traj.eps_dot[n], work=traj.work[n:n + 1])
+        E.append(sum(dyn.energy(y)))
+    E = np.array(E)
+    return np.max(np.abs(E - E[0] - traj.work)) / np.max(np.maximum(E, np.abs(traj.work)))
+
+
+@pytest.mark.parametrize("zeta, drive", [(0.0, ""), (0.02, DRIVE)], ids=["free", "driven-damped"])
+def test_stiff_run_reports_the_drift_its_states_have(zeta, drive):
+    model, traj = plate_run("stiff", 1e-9, zeta=zeta, drive=drive)
+    d = drifts(traj, model)
+    independent = _energy_drift_from_states(model, traj)
+    assert abs(d["energy"] - independent) <= 1e-3 * independent + 1e-15, (d, independent)
+    # and what it reaches at rtol 1e-9 (docs/theory.md §9: the drift follows rtol)
+    assert d["energy"] < 1e-8 and d["angular_momentum"] < 1e-8, d
+    if zeta:     # the balance is not trivial: the loads and the damping did work
+        assert np.max(np.abs(traj.work)) > 1e-3 * np.max(traj.energy)
+
+
+def test_stiff_runs_the_closed_loop_as_dop853_does():
+    # the controller's command held over each 0.1 s sample, the integrator restarted
+    # (and the linear part retaken) at every one: the hub-clamped bus, four VSCMGs
+    import fe2flex
+    from fe2flex.cli.demo import pyramid_wheels
+    from test_closed_loop import SAMPLES as ROOT, SLEW, rotation, toml_list
+    model = extract(ROOT / "calculix" / "bus_hub_clamped.frd", damping_ratio=0.005)[0]
+    model = model.select_modes(range(4)).with_wheels(pyramid_wheels())
+    runs = {}
+    for integrator in ("stiff", "DOP853"):
+        sc = scenario_from_text(SLEW.format(integrator=integrator, steering="vscmg",
+                                            target=toml_list(rotation([0, 0.6, 0.8], np.radians(10))))
+                                .replace("duration = 20.0", "duration = 4.0"))
+        runs[integrator] = fe2flex.simulate(model, sc)
+    a, b = runs["stiff"], runs["DOP853"]
+    assert a.info["integrator"] == "stiff" and len(a.control.time) == 40
+    assert_same_states(a, b, 1e-8)
+    d = drifts(a, model)
+    assert d["angular_momentum"] < 1e-8 and d["energy"] < 1e-8, d
+
+
+def test_dop853_is_stable_on_the_imaginary_axis_up_to_h_omega_5_96():
+    # docs/theory.md §9.1: the bound DOP853 puts on the step of an undamped mode,
+    # from the stability function R(z) = 1 + z b^T (1 - z A)^-1 1 of its tableau
+    from fe2flex.simulation.dop853 import A, B, N_STAGES
+    from fe2flex.simulation.stiff_choice import DOP853_IMAGINARY_LIMIT
+    a = A[:N_STAGES, :N_STAGES]
+
+    def R(z):
+        return 1 + z * B @ np.linalg.solve(np.eye(N_STAGES) - z * a, np.ones(N_STAGES))
+
+    y = np.linspace(0.01, DOP853_IMAGINARY_LIMIT, 400)
+    assert max(abs(R(1j * v)) for v in y) <= 1 + 1e-12
+    assert abs(R(1j * (DOP853_IMAGINARY_LIMIT + 0.01))) > 1
+
+
+def test_auto_takes_stiff_where_the_top_mode_bounds_dop853_and_says_why():
+    # docs/theory.md §9.5: the plate's 781 Hz mode bounds DOP853 to 5.96 / 4910 =
+    # 1.2 ms while a 1 rad/s tumble over 1 s at rtol 1e-9 needs 0.075 / 6.28 = 12 ms
+    from fe2flex.simulation.run import choose_integrator
+    from fe2flex.simulation.stiff_choice import choose, coupled_top_frequency
+    model = plate()
+    sc = scenario_from_text(PLATE.format(duration=1.0, rtol=1e-9)).fitted(model)
+    dyn = make_dynamics(model, sc)
+    np.testing.assert_allclose(coupled_top_frequency(dyn), 2 * np.pi * model.frequency[-1], rtol=1e-6)
+    name, why = choose(dyn, sc)
+    assert name == "stiff" and why.startswith("auto: stiff") and "781.4 Hz" in why
+    assert choose_integrator(dyn, "auto", sc).scheme == "stiff"
+    # a closed loop sampled at 1 kHz must follow its samples: DOP853's bound is then no limit
+    assert choose(dyn, sc, shortest_segment=1e-3)[0] == "DOP853"
+    # the four-VSCMG sample's modes (0.1..0.8 Hz) never bound DOP853: the run says so
+    slow = vscmg_model(zeta=0.02)
+    sc = scenario_from_text(DRIVEN.format(duration=2.0, formulation="explicit"))
+    traj = simulate(slow, sc, integrator="auto")
+    assert traj.info["messages"][0].startswith("auto: DOP853") and traj.info["integrator"] == "auto"
