@@ -87,14 +87,24 @@ def plate_run(integrator, rtol, duration=0.06, job="plate_free", zeta=0.0, drive
 
 # -- the flow -------------------------------------------------------------------
 @settings(max_examples=60, deadline=None)
-@given(st.floats(0.0, 1e7), st.floats(0.0, 5e3), st.floats(-0.05, 0.05))
-def test_oscillator_flow_is_the_exponential_of_its_2x2_matrix(w2, a, tau):
-    from fe2flex.simulation.stiff_flow import oscillator
-    out = np.empty(4)
-    oscillator(w2, a, tau, out)
-    want = expm(tau * np.array([[0.0, 1.0], [-w2, -2.0 * a]]))
-    scale = np.abs(want).max()
-    np.testing.assert_allclose(out.reshape(2, 2), want, rtol=0, atol=1e-9 * scale)
+@given(st.floats(0.0, 1e7), st.floats(0.0, 5e3), st.floats(0.0, 0.05))
+def test_oscillator_flow_is_the_exponential_of_its_2x2_matrix_both_ways(w2, a, tau):
+    # under-, critically and over-damped: exp(±tau [[0, 1], [-w2, -2a]])
+    from fe2flex.simulation.stiff_flow import oscillator_pair
+    plus, minus = np.empty(4), np.empty(4)
+    oscillator_pair(w2, a, tau, plus, minus)
+    A = np.array([[0.0, 1.0], [-w2, -2.0 * a]])
+    for got, sign in ((plus, 1.0), (minus, -1.0)):
+        want = expm(sign * tau * A)
+        np.testing.assert_allclose(got.reshape(2, 2), want, rtol=0, atol=1e-9 * np.abs(want).max())
+
+
+def _coefficients(lin, tau):
+    from fe2flex.simulation.stiff_flow import oscillator_pair
+    coef, back = np.empty((lin.n, 4)), np.empty((lin.n, 4))
+    for j in range(lin.n):
+        oscillator_pair(lin.w2[j], lin.a[j], tau, coef[j], back[j])
+    return coef, back
 
 
 def _linear_part(model, text):
@@ -112,7 +122,7 @@ def _linear_part(model, text):
 def test_the_flow_is_generated_by_the_part_the_remainder_takes_out(job):
     # d/dtau exp(tau L) y at 0 is L y, the very thing subtract_linear removes from f:
     # the scheme's two halves describe one L (else it would not be consistent)
-    from fe2flex.simulation.stiff_flow import flow, flow_work, oscillator, subtract_linear
+    from fe2flex.simulation.stiff_flow import flow, flow_work, subtract_linear
     run, lin = _linear_part(plate(job, zeta=0.01), PLATE.format(duration=1.0, rtol=1e-9))
     assert lin.n == 8
     rng = np.random.default_rng(1)
@@ -120,30 +130,26 @@ def test_the_flow_is_generated_by_the_part_the_remainder_takes_out(job):
     y[lin.eps:lin.eps + 8] = 1e-4 * rng.standard_normal(8)
     y[lin.epsdot:lin.epsdot + 8] = 1e-1 * rng.standard_normal(8)
     fw = flow_work(lin)
-    coef = np.empty((8, 4))
     h = 1e-7
-    ends = []
-    for tau in (h, -h):
-        for j in range(8):
-            oscillator(lin.w2[j], lin.a[j], tau, coef[j])
-        out = np.empty_like(y)
-        flow(lin, coef, y, out, fw)
-        ends.append(out)
-    rate = (ends[0] - ends[1]) / (2 * h)           # central difference: O(h^2 |L|^3 y)
+    ahead, behind = (np.empty_like(y) for _ in range(2))
+    coef, back = _coefficients(lin, h)
+    flow(lin, coef, y, ahead, fw)
+    flow(lin, back, y, behind, fw)
+    rate = (ahead - behind) / (2 * h)           # central difference: O(h^2 |L|^3 y)
     Ly = np.zeros_like(y)
     subtract_linear(lin, y, Ly, fw)
     np.testing.assert_allclose(rate, -Ly, rtol=0, atol=1e-6 * np.abs(Ly).max())
-    # and the flow composes: exp(2 tau L) = exp(tau L) exp(tau L)
-    for j in range(8):
-        oscillator(lin.w2[j], lin.a[j], 1e-3, coef[j])
+    # the flow composes, exp(2 tau L) = exp(tau L) exp(tau L), and inverts
     once = np.empty_like(y)
+    coef, back = _coefficients(lin, 1e-3)
     flow(lin, coef, y, once, fw)
     flow(lin, coef, once, once, fw)
-    for j in range(8):
-        oscillator(lin.w2[j], lin.a[j], 2e-3, coef[j])
     twice = np.empty_like(y)
-    flow(lin, coef, y, twice, fw)
+    flow(lin, _coefficients(lin, 2e-3)[0], y, twice, fw)
     np.testing.assert_allclose(once, twice, rtol=0, atol=1e-12 * np.abs(y).max())
+    flow(lin, back, twice, twice, fw)
+    flow(lin, back, twice, twice, fw)
+    np.testing.assert_allclose(twice, y, rtol=0, atol=1e-12 * np.abs(y).max())
 
 
 def test_linear_part_has_the_coupled_frequencies_of_the_hub_clamped_plate():
@@ -280,8 +286,12 @@ def test_auto_takes_stiff_where_the_top_mode_bounds_dop853_and_says_why():
     name, why = choose(dyn, sc)
     assert name == "stiff" and why.startswith("auto: stiff") and "781.4 Hz" in why
     assert choose_integrator(dyn, "auto", sc).scheme == "stiff"
-    # a closed loop sampled at 1 kHz must follow its samples: DOP853's bound is then no limit
+    # restarts every 1 ms (a 1 kHz sample period): DOP853's bound is then no limit
     assert choose(dyn, sc, shortest_segment=1e-3)[0] == "DOP853"
+    # forced modes: the stiff scheme resolves them too (§9.3), a driven run takes DOP853
+    driven = scenario_from_text(PLATE.format(duration=1.0, rtol=1e-9) + DRIVE).fitted(model)
+    name, why = choose(dyn, driven)
+    assert name == "DOP853" and "driven" in why
     # the four-VSCMG sample's modes (0.1..0.8 Hz) never bound DOP853: the run says so
     slow = vscmg_model(zeta=0.02)
     sc = scenario_from_text(DRIVEN.format(duration=2.0, formulation="explicit"))

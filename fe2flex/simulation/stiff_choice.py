@@ -1,6 +1,6 @@
-"""Which integrator ``integrator = "auto"`` runs: "stiff" when DOP853's stability
-bound on the top mode is the tighter limit on the step, else "DOP853"
-(docs/theory.md §9.5). numpy only: choosing compiles nothing.
+"""Which integrator ``integrator = "auto"`` runs: "stiff" for an undriven run
+whose top mode bounds DOP853's step more tightly than the rest of the motion
+does, else "DOP853" (docs/theory.md §9.5). numpy only: choosing compiles nothing.
 """
 from __future__ import annotations
 
@@ -43,6 +43,9 @@ def choose(dyn, scenario, shortest_segment: float | None = None) -> tuple[str, s
     w_max = coupled_top_frequency(dyn)
     if w_max == 0.0:
         return "DOP853", "auto: DOP853 (no modes)"
+    if scenario.inputs or scenario.controller is not None:
+        return "DOP853", ("auto: DOP853, the run is driven (inputs or a controller): forces on the modes make the "
+                          "stiff scheme resolve the modal frequencies as DOP853 does (docs/theory.md §9.5)")
     duration = float(scenario.duration)
     edges = np.concatenate([[0.0], scenario.breakpoints(), [duration]])
     seg = np.diff(edges)

@@ -28,9 +28,9 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
 from ..dynamics.fast import workspace
+from ..dynamics.fast.jit import kernel
 from ..dynamics.inputs import input_starts
 from ..dynamics.layout import EPS, starts
 from . import dop853
@@ -114,10 +114,11 @@ def top_frequency(lin: Linear) -> float:
 
 
 # -- the flow (compiled) -----------------------------------------------------------
-@njit(cache=True)
-def oscillator(w2, a, tau, out):
-    """exp(tau [[0, 1], [−w2, −2a]]) as (f11, f12, f21, f22) into out (4,): the
-    exact flow of x'' + 2 a x' + w2 x = 0 (under-, critically and over-damped)."""
+@kernel
+def oscillator_pair(w2, a, tau, plus, minus):
+    """exp(±tau [[0, 1], [−w2, −2a]]) as (f11, f12, f21, f22) into plus and minus
+    (4,) each: the exact flow of x'' + 2 a x' + w2 x = 0 forwards and backwards
+    over tau (under-, critically and over-damped), from one sin, cos and exp."""
     d = w2 - a * a
     if d > 0.0:
         wd = math.sqrt(d)
@@ -128,13 +129,19 @@ def oscillator(w2, a, tau, out):
     else:
         s, cc = tau, 1.0
     e = math.exp(-a * tau)
-    out[0] = e * (cc + a * s)
-    out[1] = e * s
-    out[2] = -w2 * e * s
-    out[3] = e * (cc - a * s)
+    plus[0] = e * (cc + a * s)
+    plus[1] = e * s
+    plus[2] = -w2 * e * s
+    plus[3] = e * (cc - a * s)
+    # over −tau: s odd, cc even, the exponential inverted
+    e = 1.0 / e
+    minus[0] = e * (cc - a * s)
+    minus[1] = -e * s
+    minus[2] = w2 * e * s
+    minus[3] = e * (cc + a * s)
 
 
-@njit(cache=True)
+@kernel
 def _project(lin, x, q, qd):
     """q = P eps, qd = P epsdot of the vector x (the oscillators' coordinates)."""
     e, ed, P = lin.eps, lin.epsdot, lin.P
@@ -148,7 +155,7 @@ def _project(lin, x, q, qd):
         qd[j] = b
 
 
-@njit(cache=True)
+@kernel
 def _spread(lin, dq, dqd, sign, out):
     """out += sign (Phi dq into eps, Phi dqd into epsdot, TPhi dqd into the rows
     that follow the modal rates)."""
@@ -169,7 +176,7 @@ def _spread(lin, dq, dqd, sign, out):
         out[rows[r]] += sign * a
 
 
-@njit(cache=True)
+@kernel
 def flow(lin, coef, x, out, fw):
     """out = exp(tau L) x for the tau whose oscillator coefficients are coef (n, 4)
     (x and out may be one array): the modal part turned exactly, the rows that
@@ -186,7 +193,7 @@ def flow(lin, coef, x, out, fw):
     _spread(lin, fw.dq, fw.dqd, 1.0, out)
 
 
-@njit(cache=True)
+@kernel
 def subtract_linear(lin, y, f, fw):
     """f −= L y: what is left of dy/dt = f once the linear part is taken out (L y:
     q' = qd into eps, q'' = −W² q − 2 a qd into epsdot and the rows that follow)."""

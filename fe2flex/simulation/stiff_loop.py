@@ -23,49 +23,49 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
+from ..dynamics.fast.jit import kernel
 from .dop853 import (A, B, C, D, DONE, E3, E5, ERROR_EXPONENT, MAX_FACTOR, MAX_STEPS, MIN_FACTOR, N_STAGES,
                      NOT_FINITE, SAFETY, SLICE, STEP_TOO_SMALL, BOUND, CT_ATOL, CT_BETA, CT_CARRY, CT_MAX_STEPS,
                      CT_RTOL, CT_T_FINAL, ST_ERROLD, ST_H, ST_HCARRY, ST_KOUT, ST_NACC, ST_NFEV, ST_NREJ, ST_SEG,
                      ST_STARTED, ST_T, _bound_crossed, _energy_diverges, _interpolate, _rms, rhs)
-from .stiff_flow import flow, oscillator, subtract_linear
+from .stiff_flow import flow, oscillator_pair, subtract_linear
 
 #: the scratch of the loop besides dop853.Buffers: v_new, kraw (the remainder at
 #: y_new, the next step's first slope), e5, e3 (n,); coef (2, 16, n, 4) the flow's
-#: oscillator coefficients at +C[s] h and −C[s] h; one (n, 4) for other times
+#: oscillator coefficients at +C[s] h and −C[s] h; coef1 (2, n, 4) the same at one other time
 Scratch = namedtuple("Scratch", ("v_new", "kraw", "e5", "e3", "coef", "coef1"))
 
 
 def scratch(n_state: int, n_lin: int) -> Scratch:
     z = lambda: np.zeros(n_state)  # noqa: E731
-    return Scratch(z(), z(), z(), z(), np.zeros((2, N_STAGES + 4, n_lin, 4)), np.zeros((n_lin, 4)))
+    return Scratch(z(), z(), z(), z(), np.zeros((2, N_STAGES + 4, n_lin, 4)), np.zeros((2, n_lin, 4)))
 
 
-@njit(cache=True)
+@kernel
 def _coefficients(lin, h, coef):
     """coef[0, s] = the oscillators' flow over C[s] h, coef[1, s] over −C[s] h."""
-    for s in range(N_STAGES + 4):
+    for s in range(1, N_STAGES + 4):     # stage 0 (C = 0) is the identity, never used
         for j in range(lin.n):
-            oscillator(lin.w2[j], lin.a[j], C[s] * h, coef[0, s, j])
-            oscillator(lin.w2[j], lin.a[j], -C[s] * h, coef[1, s, j])
+            oscillator_pair(lin.w2[j], lin.a[j], C[s] * h, coef[0, s, j], coef[1, s, j])
 
 
-@njit(cache=True)
+@kernel
 def _at(lin, tau, coef1):
+    """The oscillators' flow over tau into coef1[0] (and over −tau into coef1[1])."""
     for j in range(lin.n):
-        oscillator(lin.w2[j], lin.a[j], tau, coef1[j])
+        oscillator_pair(lin.w2[j], lin.a[j], tau, coef1[0, j], coef1[1, j])
     return coef1
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def remainder(t, y, t_clamp, coupled, m, w, enc, hold, lin, fw, b, out):
     """out = R(t, y) = f(t, y) − L y (rhs's inputs)."""
     rhs(t, y, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, out)
     subtract_linear(lin, y, out, fw)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _stage(s, rows, y, t, h, t_clamp, coupled, m, w, enc, hold, lin, fw, b, x):
     """K[s] = exp(−C[s] h L) R(t + C[s] h, exp(C[s] h L)(y + h sum_j A[s, j] K[j]))."""
     K, ytmp = b.K, b.ytmp
@@ -80,7 +80,7 @@ def _stage(s, rows, y, t, h, t_clamp, coupled, m, w, enc, hold, lin, fw, b, x):
     flow(lin, x.coef[1, s], K[s], K[s], fw)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, hold, lin, fw, b, x):
     """dop853._initial_step (Hairer's starting step) on the equation of v."""
     n = y0.shape[0]
@@ -94,9 +94,10 @@ def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, 
     h0 = min(h0, interval)
     for i in range(n):
         y1[i] = y0[i] + h0 * f0[i]
-    flow(lin, _at(lin, h0, x.coef1), y1, y1, fw)
+    c = _at(lin, h0, x.coef1)
+    flow(lin, c[0], y1, y1, fw)
     remainder(t0 + h0, y1, t_clamp, coupled, m, w, enc, hold, lin, fw, b, f1)
-    flow(lin, _at(lin, -h0, x.coef1), f1, f1, fw)
+    flow(lin, c[1], f1, f1, fw)
     for i in range(n):
         y1[i] = f1[i] - f0[i]
     d2 = _rms(y1, scale) / h0
@@ -107,7 +108,7 @@ def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, 
     return min(100 * h0, h1, interval)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _error_norm(K, h, scale, lin, fw, x):
     """dop853._error_norm of the two embedded errors, each mapped to y by exp(h L)."""
     e5, e3 = x.e5, x.e3
@@ -134,7 +135,7 @@ def _error_norm(K, h, scale, lin, fw, x):
     return abs(h) * s5 / math.sqrt((s5 + 0.01 * s3) * n)
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def _dense(t_old, h, t_clamp, coupled, m, w, enc, hold, lin, fw, b, x):
     """The interpolant's coefficients F (7, n) of v over the last step (three more stages)."""
     K, F, y_old, v_new = b.K, b.F, b.y, x.v_new
@@ -153,7 +154,7 @@ def _dense(t_old, h, t_clamp, coupled, m, w, enc, hold, lin, fw, b, x):
             F[3 + r, i] = h * d
 
 
-@njit(cache=True, error_model="numpy")
+@kernel(error_model="numpy")
 def advance(coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, budget, lin, fw, x):
     """dop853.advance (same arguments, same returns) with the linear part ``lin``
     (stiff_flow.Linear) integrated exactly (module docstring); fw, x: its scratch."""
@@ -258,7 +259,7 @@ def advance(coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, budget, 
                         st[ST_NFEV] += 3
                         dense = True
                     _interpolate(b.F, y, xk, Y[k])
-                    flow(lin, _at(lin, xk * h, x.coef1), Y[k], Y[k], fw)
+                    flow(lin, _at(lin, xk * h, x.coef1)[0], Y[k], Y[k], fw)
                 k += 1
             for i in range(n):
                 y[i] = y_new[i]
