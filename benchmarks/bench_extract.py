@@ -270,7 +270,8 @@ def case_nastran(args, work) -> list[Row]:
     the file written by the tests' OP2 writer (tests/nastran_op2_writer.py: float32,
     records of 16386 words that do not align with the 8-word grid entries, as
     Nastran writes them), read once before the timings so both come from the page
-    cache."""
+    cache. The ratio is of the fastest repeat of each (see below), the median of
+    the paired ratios printed beside it."""
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
     from nastran_op2_writer import write_op2
     from fe2flex.readers.nastran.op2 import read_op2
@@ -292,8 +293,14 @@ def case_nastran(args, work) -> list[Row]:
             t["ratio"].append(tj[0] / tf[0])
             t["cpu"].append(tj[1] / tf[1])
         traced = peak_beyond(lambda: read_op2(path))
-        rows.append(Row("nastran", "op2", n, "-", _median(t["floor"]), _median(t["job"]), _median(t["ratio"]),
-                        _median(t["cpu"]), traced / nbytes, {"np.fromfile": _median(t["floor"])}))
+        # minima, not medians: at 10^6 grids (1.6 GB) each np.fromfile maps a fresh
+        # buffer and its page faults swing 1.5-12 s on a shared machine (measured
+        # 15 Dec 2026, load 7), more than the reading itself; the fastest of the
+        # repeats is each side's cost without the others' memory traffic
+        fmin, jmin = min(t["floor"]), min(t["job"])
+        rows.append(Row("nastran", "op2", n, "-", fmin, jmin, jmin / fmin,
+                        _median(t["cpu"]), traced / nbytes,
+                        {"np.fromfile": fmin, "median ratio": _median(t["ratio"])}))
         _print_row(rows[-1])
         os.remove(path)
     return rows
