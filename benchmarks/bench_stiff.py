@@ -195,8 +195,8 @@ def run_exudyn(fem, energy, h, duration, repeats, spectral_radius):
         s.timeIntegration.numberOfSteps = int(round(duration / h))
         s.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
         s.timeIntegration.verboseMode = 0
-        s.solutionSettings.writeSolutionToFile = False
-        s.solutionSettings.sensorsWritePeriod = OUTPUT_STEP
+        s.solution.file.write = False
+        s.solution.sensors.writePeriod = OUTPUT_STEP
         s.show.computationTime = False
         s.show.statistics = False
         t0 = time.perf_counter()
@@ -218,9 +218,9 @@ def cheapest_within(points, d):
 
 
 def existing_samples(repeats):
-    """The stiff integrator against DOP853 on the samples that are not stiff (the
-    bus of bench_simulate.py with its four VSCMGs and open-loop slew): loop
-    seconds, steps, the largest omega error against DOP853 at rtol 1e-12, the
+    """The stiff integrator against DOP853 on a sample that is not stiff (the bus of
+    bench_simulate.py with its four VSCMGs and open-loop slew): loop seconds,
+    steps, the largest omega error against DOP853 at rtol 1e-12, atol 1e-15, the
     run's own energy drift, and what "auto" takes."""
     from fe2flex.cli.demo import bus_sample, demo_model
     from fe2flex.simulation.diagnostics import conservation_checks
@@ -228,21 +228,22 @@ def existing_samples(repeats):
     from fe2flex.simulation.scenario import load_scenario
     frd, slew = bus_sample()
     model, sc = demo_model(frd), load_scenario(slew)
-    ref = simulate(model, replace(sc, rtol=1e-12))
+    ref = simulate(model, replace(sc, rtol=1e-12, atol=1e-15))
     auto = simulate(model, sc, integrator="auto").info["messages"][0]
     print(f"\nthe bus sample ({model.n_modes} modes to {model.frequency[-1]:.3g} Hz, 4 VSCMGs, "
           f"{sc.duration:g} s slew): {auto}")
-    print("| integrator | rtol | steps | loop s | omega error | energy drift |")
-    print("|---|---|---:|---:|---:|---:|")
-    for rtol in (1e-6, 1e-8, 1e-10):
+    print("| integrator | rtol | atol | steps | loop s | omega error rad/s | energy drift |")
+    print("|---|---|---|---:|---:|---:|---:|")
+    for rtol, atol in ((1e-9, 1e-12), (1e-6, 1e-12), (1e-9, 1e-9), (1e-6, 1e-9), (1e-9, 1e-6), (1e-6, 1e-6)):
         for integ in ("DOP853", "stiff"):
             best = math.inf
             for _ in range(repeats):
-                traj = simulate(model, replace(sc, rtol=rtol), integrator=integ)
+                traj = simulate(model, replace(sc, rtol=rtol, atol=atol), integrator=integ)
                 best = min(best, traj.wall_time)
             err = float(np.max(np.abs(traj.omega - ref.omega)))
             e = {c.name: c.drift for c in conservation_checks(traj, model, 1.0, 1.0)}["energy"]
-            print(f"| {integ} | {rtol:g} | {traj.info['accepted_steps']} | {best:.3f} | {err:.2e} | {e:.2e} |")
+            print(f"| {integ} | {rtol:g} | {atol:g} | {traj.info['accepted_steps']} | {best:.3f} | {err:.2e} | "
+                  f"{e:.2e} |")
 
 
 def main(argv=None):

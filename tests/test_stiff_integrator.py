@@ -288,7 +288,7 @@ def test_auto_takes_stiff_where_the_top_mode_bounds_dop853_and_says_why():
     assert choose_integrator(dyn, "auto", sc).scheme == "stiff"
     # restarts every 1 ms (a 1 kHz sample period): DOP853's bound is then no limit
     assert choose(dyn, sc, shortest_segment=1e-3)[0] == "DOP853"
-    # forced modes: the stiff scheme resolves them too (§9.3), a driven run takes DOP853
+    # a driven run takes DOP853: the forced modal response is not what the scheme makes exact (§9.3)
     driven = scenario_from_text(PLATE.format(duration=1.0, rtol=1e-9) + DRIVE).fitted(model)
     name, why = choose(dyn, driven)
     assert name == "DOP853" and "driven" in why

@@ -44,8 +44,8 @@ def choose(dyn, scenario, shortest_segment: float | None = None) -> tuple[str, s
     if w_max == 0.0:
         return "DOP853", "auto: DOP853 (no modes)"
     if scenario.inputs or scenario.controller is not None:
-        return "DOP853", ("auto: DOP853, the run is driven (inputs or a controller): forces on the modes make the "
-                          "stiff scheme resolve the modal frequencies as DOP853 does (docs/theory.md §9.5)")
+        return "DOP853", ("auto: DOP853, the run is driven (inputs or a controller): the stiff scheme integrates "
+                          "the free modes exactly, not their forced response (docs/theory.md §9.3, §9.5)")
     duration = float(scenario.duration)
     edges = np.concatenate([[0.0], scenario.breakpoints(), [duration]])
     seg = np.diff(edges)
