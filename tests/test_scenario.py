@@ -42,7 +42,7 @@ def test_empty_scenario_is_a_free_drift_from_rest_with_the_schema_defaults():
     sc = default_scenario().fitted(model())
     raw = json.loads(schema_text("scenario-v1.json"))
     sim = {k["name"]: k["default"] for k in raw["sections"][0]["keys"]}
-    assert sc.duration == sim["duration"] and sc.rtol == sim["rtol"] and sc.integrator == "DOP853"
+    assert sc.duration == sim["duration"] and sc.rtol == sim["rtol"] and sc.integrator == "auto"
     assert sc.inputs == ()
     np.testing.assert_array_equal(sc.initial["quaternion"], [1, 0, 0, 0])
     for k in ("omega", "velocity", "position"):

@@ -296,4 +296,10 @@ def test_auto_takes_stiff_where_the_top_mode_bounds_dop853_and_says_why():
     slow = vscmg_model(zeta=0.02)
     sc = scenario_from_text(DRIVEN.format(duration=2.0, formulation="explicit"))
     traj = simulate(slow, sc, integrator="auto")
-    assert traj.info["messages"][0].startswith("auto: DOP853") and traj.info["integrator"] == "auto"
+    assert traj.info["messages"][0].startswith("auto: DOP853") and traj.info["integrator"] == "DOP853"
+    # the report carries the choice as a note of the run, not as a warning
+    from fe2flex.simulation.report import format_report, run_report
+    report = run_report(slow, sc, traj)
+    assert report["run"]["integrator_notes"] == [traj.info["messages"][0]]
+    assert not any("auto:" in w for w in report["warnings"])
+    assert "integrator: auto: DOP853" in format_report(report)

@@ -172,6 +172,7 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
     K, N = model.n_wheels, model.n_modes
     dyn = _dynamics(model, sc2, hyp, form)
     chosen = choose_integrator(dyn, method, sc2, float(cfg["period"]))
+    method = getattr(chosen, "resolved", method)        # "auto": the one it took
     compiled_loop = chosen.loop == "compiled"
     if not compiled_loop:
         dyn = _held_dynamics(model, sc2, hyp, form)

@@ -18,15 +18,19 @@ def run_report(model, scenario, traj) -> dict:
     warnings = []
     if lin is not None and lin.exceeded:
         warnings.append(lin.message())
+    # what the integrator says of its choice and scheme ("auto: ...", "stiff: ...",
+    # docs/theory.md §9) is a note of the run, not a warning
+    notes = [m for m in traj.info.get("messages", []) if m and m.startswith(("auto:", "stiff:"))]
     for m in traj.info.get("messages", []):
-        if m and "success" not in m.lower():
+        if m and "success" not in m.lower() and m not in notes:
             warnings.append(f"integrator: {m}")
     return {
         "model": {"source": model.source, "n_modes": model.n_modes, "n_wheels": model.n_wheels,
                   "mass": model.mass},
         "scenario": sc.to_dict(),
         "run": {"hypotheses": traj.hypotheses, "formulation": traj.formulation,
-                "integrator": traj.info.get("integrator"), "duration": float(traj.time[-1]),
+                "integrator": traj.info.get("integrator"), "integrator_notes": notes,
+                "duration": float(traj.time[-1]),
                 "n_samples": traj.n_samples, "n_rhs": traj.n_rhs, "wall_time": traj.wall_time,
                 "rhs_per_second": traj.n_rhs / traj.wall_time if traj.wall_time > 0 else None},
         "checks": [c.to_dict() for c in checks],
@@ -78,6 +82,7 @@ def format_report(report: dict) -> str:
              f"run: {r['duration']:.6g} s, {r['hypotheses']}, {r['formulation']}, {r['integrator']}, "
              f"{r['n_samples']} samples, {r['n_rhs']} RHS evaluations in {r['wall_time']:.3g} s"
              + (f" ({r['rhs_per_second']:.3g}/s)" if r["rhs_per_second"] else ""),
+             *(f"integrator: {n}" for n in r.get("integrator_notes", ())),
              "conservation (relative drift over the run, threshold):"]
     for c in report["checks"]:
         lines.append(f"  {c['label']:<11} {c['drift']:10.3e}  (<= {c['threshold']:.1e})  {_verdict(c)}"

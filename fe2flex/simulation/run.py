@@ -5,7 +5,8 @@ Integrators, by the scenario's ``integrator`` name (schemas/scenario.md):
 "DOP853" is the compiled DOP853 loop (compiled.py, dop853.py) when the dynamics
 run on the numba backend (numba importable), else scipy's DOP853; "stiff" the
 same loop with the linear modal part advanced exactly (stiff.py, docs/theory.md
-§9); "auto" one of the two by stiff_choice.choose (§9.5); "scipy-DOP853"
+§9); "auto" (the scenario's default) one of the two by stiff_choice.choose
+(§9.5), its reason the run's first message; "scipy-DOP853"
 is always scipy's (the reference the compiled loop is tested against); "RK45",
 "RK23", "Radau", "BDF", "LSODA" are solve_ivp's methods. INTEGRATORS maps each
 name to the integrators that can serve it, in order of preference: another
@@ -242,7 +243,7 @@ def choose_integrator(dyn, name: str, scenario=None, shortest_segment: float | N
         raise ScenarioError(f"integrator: {name!r} runs compiled only and needs numba (pip install numba)")
     if note:
         chosen = copy.copy(chosen)
-        chosen.note = note
+        chosen.note, chosen.resolved = note, name
     return chosen
 
 
@@ -275,6 +276,7 @@ def simulate(model, scenario, *, hypotheses: str | None = None, formulation: str
     method = integrator or sc.integrator
     dyn = make_dynamics(model, sc, hypotheses=hyp, formulation=form)
     chosen = choose_integrator(dyn, method, sc)
+    method = getattr(chosen, "resolved", method)        # "auto": the one it took
     times = sc.output_times
     edges = np.concatenate([[0.0], sc.breakpoints(), [sc.duration]])
     enc = encode_inputs(sc, model) if dyn.kernel is not None else None
