@@ -9,12 +9,13 @@ from pathlib import Path
 from .errors import Fe2flexError
 
 
-def _reason(e: OSError) -> str:
+def _reason(e: OSError, tmp: Path, final: Path) -> str:
     """The OS's reason without the temporary name (h5py puts its whole HDF5
-    message in strerror; errno is the part a user can act on)."""
+    message in strerror; errno is the part a user can act on; without one, the
+    library's own words, which name no file a user knows but the final one)."""
     if e.errno:
         return os.strerror(e.errno)
-    return e.strerror or type(e).__name__
+    return (e.strerror or str(e)).replace(str(tmp), str(final)) or type(e).__name__
 
 
 @contextlib.contextmanager
@@ -38,7 +39,7 @@ def atomic_path(path):
             yield tmp
             os.replace(tmp, final)
         except OSError as e:
-            raise Fe2flexError(f"{final}: cannot write: {_reason(e)}") from e
+            raise Fe2flexError(f"{final}: cannot write: {_reason(e, tmp, final)}") from e
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()

@@ -207,6 +207,8 @@ class FlexModel:
         m = float(np.asarray(self.mass, dtype=float))
         if not np.isfinite(m):
             raise ModelError("structure.mass: non-finite value")
+        if m <= 0:  # every figure about the centre of mass divides by it
+            raise ModelError(f"structure.mass: {m:.6g} kg, expected > 0")
         object.__setattr__(self, "mass", m)
         f = np.asarray(self.frequency, dtype=float)
         if f.ndim != 1:

@@ -296,3 +296,43 @@ def test_s4_expanded_into_c3d8i_is_refused():
     dk.elements = {e: ("S4", n[:4]) for e, (t, n) in dk.elements.items()}
     with pytest.raises(ReadError, match="C3D8I.*OUTPUT=2D"):
         cx.detect(dk, read_frd(SAMPLES / "panel_s8r_expanded.frd"), "p.frd")
+
+
+def test_dat_cut_short_anywhere_is_read_whole_or_refused_naming_the_file(tmp_path):
+    # the cross-check pairs the participation and effective-mass rows with the
+    # eigenvalue table's by position: a table cut short must not be taken for one
+    text = (SAMPLES / "bus_hub_clamped.dat").read_text()
+    whole = read_dat(SAMPLES / "bus_hub_clamped.dat")
+    cut = tmp_path / "cut.dat"
+    rows = []                      # from each table's first row to the end of its last
+    for title, first, last in (("P A R T I C I P A T I O N", "\n      1 ", "\n     12 "),
+                               ("E F F E C T I V E   M O D A L", "\n      1 ", "\n     12 "),
+                               ("T O T A L   E F F E C T I V E", "\n          0.", "\n          0.")):
+        at = text.index(title)
+        rows.append(range(text.index(first, at) + 1, text.index("\n", text.index(last, at) + 1)))
+    for n in range(0, len(text), 23):
+        cut.write_text(text[:n])
+        try:
+            dat = read_dat(cut)
+        except ReadError as e:
+            assert str(e).startswith(f"{cut}") and "\n" not in str(e), (n, str(e))
+            continue
+        assert not any(n in r for r in rows), n
+        for table in (dat.participation, dat.effective_mass):
+            if table is not None:
+                assert table.shape == (len(dat.mode_numbers), 6), n
+        if dat.total_effective_mass is not None:
+            np.testing.assert_array_equal(dat.total_effective_mass, whole.total_effective_mass)
+
+
+def test_dat_cut_in_its_participation_table_is_one_line_at_the_command_line(tmp_path):
+    from cli_helpers import assert_one_line_error, run
+    for suffix in ("frd", "inp"):
+        shutil.copy(SAMPLES / f"bus_hub_clamped.{suffix}", tmp_path / f"bus.{suffix}")
+    text = (SAMPLES / "bus_hub_clamped.dat").read_text()
+    cut = text.index("\n", text.index("      7 ", text.index("P A R T I C I P A T I O N")))
+    (tmp_path / "bus.dat").write_text(text[:cut + 1])
+    out = tmp_path / "bus.h5"
+    assert_one_line_error(run("extract", tmp_path / "bus.frd", "-o", out),
+                          "the participation factors table lists modes 1-7, the eigenvalue table 1-12")
+    assert not out.exists()

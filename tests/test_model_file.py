@@ -94,6 +94,19 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["m.h5"]
 
 
+def test_a_library_write_error_without_errno_names_the_final_file_and_the_library_reason(tmp_path):
+    # h5py raises OSError("Can't synchronously write data (...)") with no errno and
+    # no strerror: the reason is its text, with the temporary name put back as the
+    # final one (before: "cannot write: OSError")
+    from fe2flex.errors import Fe2flexError
+    path = tmp_path / "m.h5"
+    with pytest.raises(Fe2flexError) as e:
+        with atomic_path(path) as tmp:
+            raise OSError(f"Can't synchronously write data ({tmp}: no conversion path)")
+    assert str(e.value) == f"{path}: cannot write: Can't synchronously write data ({path}: no conversion path)"
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_schema_json_lists_the_units_of_every_dataset():
     raw = json.loads((ROOT / "schemas" / "model-v1.json").read_text())
     for g in raw["groups"]:

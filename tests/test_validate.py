@@ -152,6 +152,33 @@ def test_a_file_that_is_not_a_model_is_one_line_and_exit_1(command, maker, tmp_p
     assert_one_line_error(run(command, path), *fragments, code=1)
 
 
+@pytest.mark.parametrize("fill", [0x00, 0xFF])
+def test_a_damaged_file_is_a_problem_or_one_line_never_an_internal_error(fill, tmp_path, good):
+    # a file that opens but whose object headers, B-trees or strings are overwritten:
+    # h5py raises RuntimeError, KeyError, OSError or the text fails to decode, by
+    # where the damage falls; each is the file's fault (exit 1 or 2), not fe2flex's (3)
+    data = good.read_bytes()
+    damaged = tmp_path / "damaged.h5"
+    caught = set()
+    for start in range(0, len(data), 1024):
+        damaged.write_bytes(data[:start] + bytes([fill]) * 512 + data[start + 512:])
+        for command in ("validate", "inspect"):
+            r = run(command, damaged)
+            assert r.exit_code in (0, 1, EXIT_INVALID), (start, command, r.stderr)
+            assert "Traceback" not in r.stderr
+            if r.exit_code == 1:
+                assert_one_line_error(r, "damaged.h5")
+            caught.add(r.exit_code)
+    assert caught >= {1, EXIT_INVALID}       # the sweep reached the file's structure
+
+
+def test_a_model_of_zero_mass_is_refused_by_inspect_and_reported_by_validate(good):
+    _edit(good, "/structure/mass", lambda a: 0.0 * a)
+    assert_one_line_error(run("inspect", good), "structure.mass: 0 kg, expected > 0")
+    r = run("validate", good)
+    assert r.exit_code == EXIT_INVALID and "/structure/mass: 0 kg, expected > 0" in r.stderr
+
+
 def test_a_defect_inside_fe2flex_is_one_line_with_exit_3(good, monkeypatch):
     # a bug (here: a checker that divides by zero) must not print a traceback at
     # the command line either; FE2FLEX_DEBUG=1 brings it back for developers

@@ -111,29 +111,48 @@ def _check_dataset(raw: RawFile, d, obj) -> None:
     raw.data[d.path] = value
 
 
+#: what h5py raises on a file that opens but whose object headers, B-trees, heaps
+#: or strings are damaged, by where the damage falls (and a string that is not UTF-8)
+DAMAGE = (OSError, RuntimeError, KeyError, ValueError, UnicodeDecodeError)
+
+
+def _damage(e: Exception) -> str:
+    return str(e).strip("'\"") or type(e).__name__
+
+
 def read_raw(path, spec: FileSpec | None = None) -> RawFile:
-    """Every dataset the schema names, with the layout problems found (not raised)."""
+    """Every dataset the schema names, with the layout problems found (not raised).
+    A dataset that cannot be read is a problem; a file whose root or groups
+    cannot be read is a ModelFileError."""
     spec = spec or model_spec()
     with open_checked(path, spec) as f:
-        attrs = {k: (text(v) if isinstance(v, (bytes, str)) else v) for k, v in f.attrs.items()}
+        try:
+            attrs = {k: (text(v) if isinstance(v, (bytes, str)) else v) for k, v in f.attrs.items()}
+        except DAMAGE as e:
+            raise ModelFileError(f"{path}: damaged, its root attributes cannot be read "
+                                 f"({_damage(e)})") from None
         raw = RawFile(str(path), attrs)
         for a in spec.root_attributes:
             if a.get("required") and a["name"] not in attrs:
                 raw.problems.append(f"/: missing root attribute {a['name']!r}")
         for g in spec.groups:
-            if g.path not in f:
+            try:
+                present = g.path in f
+            except DAMAGE as e:
+                raise ModelFileError(f"{path}: damaged, group {g.path} cannot be read ({_damage(e)})") from None
+            if not present:
                 if g.required:
                     raw.problems.append(f"{g.path}: missing required group")
                 continue
             for d in g.datasets:
-                if d.path not in f:
-                    if d.required:
-                        raw.problems.append(f"{d.path}: missing required dataset")
-                    continue
                 try:
+                    if d.path not in f:
+                        if d.required:
+                            raw.problems.append(f"{d.path}: missing required dataset")
+                        continue
                     _check_dataset(raw, d, f[d.path])
-                except OSError as e:  # a truncated file can open yet fail on data
-                    raw.problems.append(f"{d.path}: cannot be read ({e})")
+                except DAMAGE as e:  # a truncated or damaged file can open yet fail on data
+                    raw.problems.append(f"{d.path}: cannot be read, damaged ({_damage(e)})")
     return raw
 
 

@@ -41,7 +41,13 @@ def create_text_dataset(group, name: str, values):
     values = [str(v) for v in values]
     dt = string_type(values)
     data = np.array([v.encode("utf-8") for v in values], dtype=f"S{dt.itemsize}")
-    return group.create_dataset(name, data=data, dtype=dt)
+    ds = group.create_dataset(name, shape=data.shape, dtype=dt)
+    if data.size:
+        # the bytes are already the file's: written with the dataset's own type as the
+        # memory type, since HDF5 has no conversion path from numpy's "S" (ASCII) to a
+        # UTF-8 fixed-length type and refuses the write otherwise
+        ds.id.write(h5py.h5s.ALL, h5py.h5s.ALL, data, mtype=ds.id.get_type())
+    return ds
 
 
 def text(value) -> str:

@@ -66,13 +66,33 @@ def _numbers_after(lines, i, path, count):
     return np.asarray(vals)
 
 
+def _span(modes) -> str:
+    """[1, ..., 7] -> "1-7"; modes not in one run are listed."""
+    modes = [int(n) for n in modes]
+    if len(modes) > 1 and modes == list(range(modes[0], modes[0] + len(modes))):
+        return f"{modes[0]}-{modes[-1]}"
+    return ",".join(map(str, modes))
+
+
+def _rows_match(table, eig, title, path):
+    """The cross-check pairs a table's rows with the eigenvalue table's by mode: a
+    table with other modes (a .dat cut short, a run stopped) is refused, not paired."""
+    if table is not None and not np.array_equal(table[:, 0], eig[:, 0]):
+        listed = f"modes {_span(table[:, 0])}" if len(table) else "no modes"
+        raise ReadError(f"{path}: the {title} table lists {listed}, the eigenvalue table "
+                        f"{_span(eig[:, 0])}: a .dat cut short or from another run")
+
+
 def read_dat(path) -> DatFile:
     path = str(path)
     try:
         with open(path, encoding="latin-1") as fh:
-            lines = fh.read().splitlines()
+            text = fh.read()
     except OSError as e:
         raise ReadError(f"{path}: cannot read: {e.strerror}") from None
+    lines = text.splitlines()
+    if lines and not text.endswith(("\n", "\r")):
+        lines.pop()             # ccx ends every line: a last line without its end is cut short
     eig = part = eff = tot = None
     emas: dict = {}
     seen_mode = 0
@@ -88,9 +108,12 @@ def read_dat(path) -> DatFile:
             j = i + 1
             while j < len(lines) and (not lines[j].strip() or lines[j].strip().startswith(("MODE", "T O T"))):
                 j += 1
-            tot = np.asarray([float(x) for x in lines[j].split()])
+            tot = _numbers_after(lines, j - 1, path, 6)
         elif s.startswith("E I G E N V A L U E    N U M B E R"):
             seen_mode += 1
+        elif seen_mode <= 1 and s.startswith(("total mass for set", "total mass moment of inertia (xx",
+                                              "center of gravity for set")) and not s.split("set", 1)[1].split():
+            raise ReadError(f"{path}:{i + 1}: {s!r} names no set")
         elif seen_mode <= 1 and s.startswith("total mass for set"):
             name = s.split("set", 1)[1].split()[0].upper()
             emas.setdefault(name, {})["mass"] = float(_numbers_after(lines, i, path, 1)[0])
@@ -102,6 +125,8 @@ def read_dat(path) -> DatFile:
             emas.setdefault(name, {})["cog"] = _numbers_after(lines, i, path, 3)
     if eig is None or len(eig) == 0:
         raise ReadError(f"{path}: no eigenvalue output: not the .dat of a *FREQUENCY step")
+    _rows_match(part, eig, "participation factors", path)
+    _rows_match(eff, eig, "effective modal mass", path)
     return DatFile(path, eig[:, 0].astype(int), eig[:, 1], eig[:, 3],
                    None if part is None else part[:, 1:], None if eff is None else eff[:, 1:],
                    tot, emas)
