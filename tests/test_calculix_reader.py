@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fe2flex.errors import ReadError
+from fe2flex.errors import ParameterError, ReadError
 from fe2flex.readers import read
 from fe2flex.readers.calculix_dat import read_dat
 from fe2flex.readers.calculix_frd import read_frd
@@ -230,7 +230,17 @@ def _frd_alone(tmp_path, job):
 def test_frd_without_deck_needs_deck_or_one_density(tmp_path):
     with pytest.raises(ReadError) as e:
         read(_frd_alone(tmp_path, "beam_hex20r_double"))
-    assert "give the .inp with --deck" in str(e.value) and "--density" in str(e.value)
+    assert "give the .inp with deck= / --deck" in str(e.value) and "(density= / --density)" in str(e.value)
+
+
+def test_a_set_the_deck_lacks_is_a_parameter_error_naming_it_as_typed():
+    # the library's keyword (the CLI writes it as its flag) and the name as given:
+    # ccx's set names ignore case, so 'beam' is the deck's BEAM and 'nope' is no set
+    assert read(SAMPLES / "beam_hex20r_double.frd", density={"beam": 3925.0}).blocks
+    with pytest.raises(ParameterError) as e:
+        read(SAMPLES / "beam_hex20r_double.frd", density={"beam": 3925.0, "nope": 1.0})
+    assert e.value.parameter == "density"
+    assert str(e.value).startswith("density: no element set 'nope' in ") and "its sets: BEAM" in str(e.value)
 
 
 def test_frd_without_deck_uses_its_own_elements_with_a_warning(tmp_path):

@@ -9,6 +9,8 @@ import fe2flex
 from fe2flex.cli.exit_codes import EXIT_ERROR
 from fe2flex.cli.main import cli
 
+from cli_helpers import assert_one_line_error, run
+
 SAMPLES = Path(__file__).resolve().parent.parent / "sample_meshes" / "calculix"
 
 
@@ -34,7 +36,8 @@ def test_density_override_scales_the_mass(tmp_path):
 @pytest.mark.parametrize("args,message", [
     (["--damping-ratio", "0.01,0.02"], "--damping-ratio: 2 values for 12 kept modes"),
     (["--modes", "40"], "mode 40 is not in"),
-    (["--density", "NOSUCHSET=1"], "no element set NOSUCHSET"),
+    (["--density", "nosuchset=1"], "--density: no element set 'nosuchset' in "),
+    (["--density", "nosuchset=1"], "beam_hex20r.inp (any case; its sets: BEAM)"),
     (["--origin", "1,2"], "--origin"),
     (["--max-frequency", "-1"], "--max-frequency: -1.0 Hz, expected > 0"),
     (["--damping-ratio", "-0.1"], "--damping-ratio: [-0.1]: expected finite values >= 0"),
@@ -58,6 +61,28 @@ def test_missing_density_exits_non_zero_and_writes_nothing(tmp_path):
 
 
 MESHIO = SAMPLES.parent / "meshio"
+
+
+def test_set_names_reach_a_gmsh_file_as_typed(tmp_path):
+    # Gmsh physical names keep their case: --density bus=250 is the set 'bus' (the
+    # option once upper-cased every name, so a lower-case Gmsh set could not be named)
+    text = (MESHIO / "bus.msh").read_bytes()
+    for name in ("BUS", "PANEL_TOP", "PANEL_BOT", "BOOM"):
+        text = text.replace(f'"{name}"'.encode(), f'"{name.lower()}"'.encode())
+    (tmp_path / "lower.msh").write_bytes(text)
+    args = ["--density", "bus=250", "--density", "panel_top=1784", "--density", "panel_bot=1784",
+            "--thickness", "0.01", "--area", "0.0016", "-q"]
+    r = run("extract", tmp_path / "lower.msh", *args, "--density", "boom=2700", "-o", tmp_path / "l.h5")
+    assert r.exit_code == 0, r.stderr
+    upper = (MESHIO / "bus.msh").parent
+    r = run("extract", upper / "bus.msh", *[a.upper() if "=" in a else a for a in args],
+            "--density", "BOOM=2700", "-o", tmp_path / "u.h5")
+    assert r.exit_code == 0, r.stderr
+    assert fe2flex.load(tmp_path / "l.h5").mass == fe2flex.load(tmp_path / "u.h5").mass
+    assert_one_line_error(run("extract", tmp_path / "lower.msh", *args, "--density", "BOOM=2700",
+                              "-o", tmp_path / "x.h5"),
+                          "--density: no element set named 'BOOM' in", "'boom'")
+    assert not (tmp_path / "x.h5").exists()
 
 
 def test_mode_fields_and_frequencies_reach_the_meshio_reader(tmp_path):

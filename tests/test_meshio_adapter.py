@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fe2flex.errors import ReadError
+from fe2flex.errors import ParameterError, ReadError
 from fe2flex.fem.mesh import CELL_KINDS
 from fe2flex.readers import meshio_adapter
 from fe2flex.readers.meshio_adapter import MESHIO_TO_KIND, MODE_NAME, read_meshio
@@ -398,8 +398,9 @@ def test_unknown_cell_type_names_the_type_and_file(tmp_path):
 
 def test_unknown_set_name_in_an_option_is_refused(tmp_path):
     path = _written(tmp_path, _tet_mesh({"mode_1": _field(1)}), ".vtu")
-    with pytest.raises(ReadError) as e:
+    with pytest.raises(ParameterError) as e:      # named by its keyword: the CLI writes --density
         read_meshio(path, frequencies=[1], density={"panel": 1500})
+    assert e.value.parameter == "density"
     _one_line(e, "'panel'", str(path))
 
 

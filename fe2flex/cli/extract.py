@@ -25,7 +25,9 @@ def _floats(text: str, n: int | None = None) -> list[float]:
 
 
 def _number_or_sets(ctx, param, values):
-    """('2700',) -> 2700.0; ('panel=1500', 'boom=2700') -> {'PANEL': 1500, 'BOOM': 2700}."""
+    """('2700',) -> 2700.0; ('panel=1500', 'boom=2700') -> {'panel': 1500, 'boom': 2700}: set
+    names as typed (a reader matches them by its format's rule: ccx's ignore case, Gmsh's
+    and meshio's do not), so its errors name what the user typed."""
     if not values:
         return None
     out = {}
@@ -35,7 +37,7 @@ def _number_or_sets(ctx, param, values):
             x = float(num)
         except ValueError:
             raise click.BadParameter(f"{v!r}: expected NUMBER or SET=NUMBER") from None
-        out[name.upper() if eq else None] = x
+        out[name if eq else None] = x
     return out[None] if list(out) == [None] else out
 
 

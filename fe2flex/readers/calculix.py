@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ReadError
+from ..errors import ParameterError, ReadError
 from ..fem.mesh import CellBlock, FEModes
 from . import calculix_expanded as cx
 from .calculix_dat import read_dat
@@ -120,13 +120,13 @@ def _element_density(deck, eid, etype, sec, rho_o, t_o, a_o, where):
         t = t_o if t_o is not None else (sec or {}).get("thickness")
         if t is None:
             raise ReadError(f"{where}: shell element {eid} (set {deck.element_set.get(eid, '?')}) "
-                            f"has no thickness; give one with --thickness")
+                            f"has no thickness; give one with thickness= / --thickness")
         return rho * t
     if kind in ("line2", "line3"):
         a = a_o if a_o is not None else (sec or {}).get("area")
         if a is None:
             raise ReadError(f"{where}: beam element {eid} (set {deck.element_set.get(eid, '?')}) "
-                            f"has no cross-section area; give one with --area")
+                            f"has no cross-section area; give one with area= / --area")
         return rho * a
     return rho
 
@@ -143,17 +143,19 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
     deck_path = Path(deck) if deck is not None else path.with_suffix(".inp")
     if deck is None and not deck_path.exists():
         if density is None or isinstance(density, dict) and set(density) != {ALL}:
-            raise ReadError(f"{path}: no deck {deck_path.name} beside it; give the .inp with --deck "
-                            f"(densities, sections and element types come from it), or one --density "
-                            f"for all elements to use the .frd's own")
+            raise ReadError(f"{path}: no deck {deck_path.name} beside it; give the .inp with deck= / --deck "
+                            f"(densities, sections and element types come from it), or one density for "
+                            f"all elements (density= / --density) to use the .frd's own")
         return _read_without_deck(path, frd, _norm(density)[ALL], _norm(thickness), _norm(area))
     dk = read_deck(deck_path)
     rho_o, t_o, a_o = _norm(density), _norm(thickness), _norm(area)
     members = _memberships(dk)
-    for table, what in ((rho_o, "density"), (t_o, "thickness"), (a_o, "area")):
-        for k in (table or {}):
-            if k is not ALL and k not in dk.elsets:
-                raise ReadError(f"--{what} {k}=...: no element set {k} in {deck_path}")
+    for table, what in ((density, "density"), (thickness, "thickness"), (area, "area")):
+        for k in (table if isinstance(table, dict) else {}):
+            if k is not ALL and str(k).upper() not in dk.elsets:
+                # named as the user typed it; ccx upper-cases set names, so any case matches
+                raise ParameterError(what, f"no element set {k!r} in {deck_path} (any case; its sets: "
+                                           f"{', '.join(sorted(dk.elsets))})")
     section_of: dict = {}
     for sec in dk.sections:
         if sec["elset"] not in dk.elsets:
@@ -163,7 +165,7 @@ def read_calculix(path, *, deck=None, density=None, thickness=None, area=None) -
 
     if cx.detect(dk, frd, path):
         if t_o or a_o:
-            warn = ["--thickness/--area ignored: the .frd holds ccx's expanded solids, whose geometry "
+            warn = ["thickness / area (--thickness, --area) ignored: the .frd holds ccx's expanded solids, whose geometry "
                     "carries the sections"]
         else:
             warn = []
@@ -275,7 +277,7 @@ def _solid_density(dk, eid, sec, rho, where) -> float:
         sets = dk.element_set.get(eid, "(no set)")
         mat = f" (material {sec['material']} has no *DENSITY)" if sec and sec.get("material") else ""
         raise ReadError(f"{where}: no density for element set {sets}{mat}: element {eid}; "
-                        f"give one with --density {sets}=RHO")
+                        f"give one with density= / --density {sets}=RHO")
     return rho
 
 
@@ -421,18 +423,18 @@ def _read_without_deck(path, frd, rho, t_o, a_o) -> FEModes:
         dens = rho
         if kind in ("tri3", "tri6", "quad4", "quad8"):
             if not t_o or ALL not in t_o:
-                raise ReadError(f"{path}: shell element {ids[0]} ({kind}) and no deck: give --thickness")
+                raise ReadError(f"{path}: shell element {ids[0]} ({kind}) and no deck: give thickness= / --thickness")
             dens = rho * t_o[ALL]
         elif kind in ("line2", "line3"):
             if not a_o or ALL not in a_o:
-                raise ReadError(f"{path}: beam element {ids[0]} ({kind}) and no deck: give --area")
+                raise ReadError(f"{path}: beam element {ids[0]} ({kind}) and no deck: give area= / --area")
             dens = rho * a_o[ALL]
         blocks.append(CellBlock(kind, np.array(conn), np.full(len(ids), dens), np.array(ids)))
     freq, eig = _frequencies(frd)
     dat_path = path.with_suffix(".dat")
     warn = (f"{path.name}: no deck, so the .frd's own elements with density {rho:g} for all: element "
             f"types (C3D20 vs C3D20R), sections, point masses and constraints are unknown (solver rules "
-            f"and ccx's convention cannot be applied); give --deck for them")
+            f"and ccx's convention cannot be applied); give deck= / --deck for them")
     return FEModes(points=frd.coords, blocks=blocks, shapes=_mode_shapes(path, frd, frd.node_ids),
                    frequency=freq, eigenvalue=eig, mode_numbers=np.array([m.number for m in frd.modes]),
                    source=str(path), mass_normalised=True, warnings=[warn],

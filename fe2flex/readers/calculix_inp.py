@@ -168,7 +168,7 @@ def beam_area(section: str, dims: list[float], where: str) -> float:
     if s == "BOX":
         a, b, t1, t2, t3, t4 = dims[:6]
         return a * b - (a - t1 - t3) * (b - t2 - t4)
-    raise ReadError(f"{where}: *BEAM SECTION, SECTION={section}: area unknown; give it with --area")
+    raise ReadError(f"{where}: *BEAM SECTION, SECTION={section}: area unknown; give it with area= / --area")
 
 
 def _set_members(rows, generate: bool, named: dict, where_kw: str) -> list:

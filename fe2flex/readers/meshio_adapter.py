@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ReadError
+from ..errors import ParameterError, ReadError
 from ..fem.mesh import CELL_KINDS, CellBlock, FEModes
 
 #: file suffixes this reader is meant for (the registry maps them to read_meshio).
@@ -94,6 +94,7 @@ def read_meshio(path, mode_fields=None, frequencies=None, density=None,
     frequency, eigenvalue = _frequencies(mesh.field_data, frequencies, name_hz, numbers, source)
     fmt = _format_of(source)
     sets = _cell_sets(mesh, source)
+    _check_set_names(sets, {"density": density, "thickness": thickness, "area": area}, source)
     blocks, start = [], 1
     for index, meshio_block in enumerate(mesh.cells):
         block = _cell_block(mesh, index, meshio_block, sets, points, fmt, start,
@@ -102,7 +103,6 @@ def read_meshio(path, mode_fields=None, frequencies=None, density=None,
         start += len(block.connectivity)
     if not blocks:
         raise ReadError(f"{source}: the mesh has no cells")
-    _check_set_names(sets, (density, thickness, area), source)
     return FEModes(points=points, blocks=blocks, shapes=shapes, frequency=frequency,
                    eigenvalue=eigenvalue, rotations=rotations, mode_numbers=numbers,
                    source=source, solver=MeshioRecord(mode_fields=list(names)))
@@ -283,12 +283,14 @@ def _meshio_dim(meshio_type):
 
 
 def _check_set_names(sets, options, source):
-    for option in options:
+    """Every set a per-set option names is one of the mesh's (as the user typed it:
+    meshio's set names keep their case), before any block asks for its value."""
+    for what, option in options.items():
         if isinstance(option, Mapping):
             for name in option:
                 if name not in sets:
-                    raise ReadError(f"{source}: no element set named {name!r} "
-                                    f"(sets: {_listing(sets)})")
+                    raise ParameterError(what, f"no element set named {name!r} in {source} "
+                                               f"(sets: {_listing(sets)})")
 
 
 def _cell_block(mesh, index, meshio_block, sets, points, fmt, start,

@@ -153,7 +153,7 @@ def _units_said(run, s_mass: float, s_len: float, lines) -> None:
     r = max(abs(s_len / said[0] - 1), abs(s_mass / said[1] - 1))
     lines.add(f"units against PARAM,UNITSYS {run.unitsys} (m, kg per unit)", None, None, r, 1e-12,
               f"the deck says {said[0]:g} m, {said[1]:g} kg per unit; the extraction used {s_len:g} m, "
-              f"{s_mass:g} kg: give the matching --units")
+              f"{s_mass:g} kg: give the matching units= / --units")
 
 
 def _reference_point(run, g) -> np.ndarray:

@@ -75,7 +75,7 @@ def find_deck(path: Path, deck) -> Path:
             if cand.exists():
                 return cand
     names = ", ".join(path.with_suffix(s).name for s in DECK_SUFFIXES)
-    raise ReadError(f"{path}: no bulk data deck beside it ({names}); give it with --deck (the geometry, "
+    raise ReadError(f"{path}: no bulk data deck beside it ({names}); give it with deck= / --deck (the geometry, "
                     f"properties and masses come from it)")
 
 
@@ -198,7 +198,7 @@ def read_nastran(path, *, deck=None) -> FEModes:
                      "the cross-check compares the modal mass with LAMA's generalized mass")
     unitsys = (dk.param("UNITSYS", "") or "").upper()
     if unitsys:
-        notes.append(f"PARAM,UNITSYS {unitsys}: the deck's unit system (give --units to match)")
+        notes.append(f"PARAM,UNITSYS {unitsys}: the deck's unit system (give units= / --units to match)")
     run = NastranRun(results=res, mass=mass, deck=deck_path, vectors=vec, mode_numbers=ev.mode_numbers,
                      ougcord=ougcord, unitsys=unitsys, grdpnt=dk.param_int("GRDPNT", -1),
                      massless=dict(dk.massless), skipped=dict(dk.skipped),
