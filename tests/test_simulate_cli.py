@@ -91,6 +91,24 @@ def test_truncation_and_compare_tables_are_reported(model_file, tmp_path):
     assert rep["compare"][0]["omega_error"] == 0.0 and rep["compare"][1]["omega_error"] > 0
 
 
+def test_warnings_and_notes_go_to_stderr_and_json_stays_one_document(model_file, tmp_path):
+    # a modal amplitude far beyond the linear range (docs/theory.md: the model is
+    # linear in eps) is a warning; an asked-for mode count above N a note: both for
+    # the person at the terminal, on stderr; stdout is the report (or the JSON)
+    sc = write(tmp_path, SCENARIO.replace("eps = [0.01, 0.0, 0.0]", "eps = [0.8, 0.0, 0.0]"))
+    r = run("simulate", model_file, "-s", sc, "--truncation", "1,8")
+    assert r.exit_code == 0, r.stderr
+    assert "linear range" in r.stdout and "warning" not in r.stdout.lower() and "note:" not in r.stdout
+    err = r.stderr.splitlines()
+    assert any(x.startswith("warning: deformation leaves the linear range: ") for x in err), r.stderr
+    assert "note: --truncation: 8 modes skipped, the model has N = 3" in err, r.stderr
+    r = run("simulate", model_file, "-s", sc, "--json")
+    doc = json.loads(r.stdout)
+    assert doc["warnings"] and any(x == f"warning: {doc['warnings'][0]}" for x in r.stderr.splitlines())
+    r = run("simulate", model_file, "-s", sc, "--truncation", "1,8", "-q")
+    assert r.stdout == "" and "note:" not in r.stderr and "warning: deformation" in r.stderr
+
+
 def test_without_scenario_runs_the_default_free_drift(model_file):
     r = run("simulate", model_file, "--check")
     assert r.exit_code == 0, r.stderr

@@ -25,7 +25,7 @@ import math
 import click
 
 from ..errors import Fe2flexError
-from .options import emit_json, note, refuse_overwrite, say, summary_options
+from .options import emit_json, note, refuse_overwrite, say, summary_options, warn
 from .progress import RunProgress
 
 #: the pyramid of sample_meshes/vscmg_pyramid.toml (Schaub & Junkins' VSCMG
@@ -144,3 +144,5 @@ def command(out_dir: Path, quiet: bool, as_json: bool):
         for p in paths:
             say(f"wrote {p}")
         say(f"open the recording with:  rerun {paths[2]}")
+    for w in report["warnings"]:   # on stderr, after the report they qualify
+        warn(w)

@@ -136,6 +136,11 @@ def command(model_file, scenario, states, rrd, report_path, check, truncation, c
         say(format_report(report), quiet)
         for w in written:
             say(f"wrote {w}", quiet)
+    for n in report.get("notes", []):   # on stderr, after the report they qualify
+        if not quiet:
+            note(f"note: {n}")
+    for w in report["warnings"]:
+        warn(w)
     if check and not report["passed"]:
         failed = [c["label"] for c in report["checks"] if c["applies"] and not c["passed"]]
         raise ChecksFailed(f"--check: {', '.join(failed)} drifted over the threshold (see the report above)")

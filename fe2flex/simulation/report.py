@@ -127,10 +127,7 @@ def format_report(report: dict) -> str:
             else:
                 lines.append(f"  {row['hypotheses']:<15} {row['omega_error']:16.3e} {row['omega_relative']:10.3e} "
                              f"{row['attitude_error']:13.3e}" + (f"  ({row['note']})" if row.get("note") else ""))
-    for w in report.get("notes", []):
-        lines.append(f"note: {w}")
-    for w in report["warnings"]:
-        lines.append(f"WARNING: {w}")
+    # the report's notes and warnings are not in this text: the CLI puts them on stderr
     lines.append("checks: " + ("all passed" if report["passed"] else "FAILED"))
     return "\n".join(lines)
 
