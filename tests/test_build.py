@@ -100,7 +100,23 @@ def test_bad_spec_is_one_line_naming_the_key_and_writes_nothing(case, tmp_path):
     out = tmp_path / "out.h5"
     r = run("build", spec, "-o", out)
     assert_one_line_error(r, *fragments)
+    assert r.stderr.startswith(f"fe2flex: error: {spec}: "), r.stderr      # the file, then the place in it
     assert list(tmp_path.iterdir()) == [spec]
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ('[[wheel]]\nkind = "rw"\nposition = [0.0, 0.0]\nspin_axis = [1, 0, 0]\nIws = 0.1\n',
+     "[[wheel]] #1 .position: shape (2,), expected (3,)"),
+    ("[structure]\nmass = 1.0\n", "unknown key 'structure'; a wheel file holds only [[wheel]] tables"),
+])
+def test_a_bad_wheel_file_is_one_line_naming_the_file_and_the_key(text, fragment, tmp_path):
+    model = tmp_path / "m.h5"
+    assert run("build", SAMPLES / "di_gennaro.toml", "-o", model, "-q").exit_code == 0
+    wheels = tmp_path / "w.toml"
+    wheels.write_text(text)
+    r = run("mount-wheels", model, wheels, "-o", tmp_path / "out.h5")
+    assert_one_line_error(r, f"fe2flex: error: {wheels}: {fragment}")
+    assert not (tmp_path / "out.h5").exists()
 
 
 def test_missing_spec_file_is_one_line(tmp_path):

@@ -63,6 +63,16 @@ def test_missing_density_exits_non_zero_and_writes_nothing(tmp_path):
 MESHIO = SAMPLES.parent / "meshio"
 
 
+def test_the_default_output_on_an_input_says_it_is_the_default(tmp_path):
+    # beam.xdmf's heavy data is beam.h5, which is also extract's default output
+    for name in ("beam.xdmf", "beam.h5"):
+        (tmp_path / name).write_bytes((MESHIO / name).read_bytes())
+    r = run("extract", tmp_path / "beam.xdmf")
+    assert_one_line_error(r, f"the default -o (INPUT with the suffix .h5) {tmp_path / 'beam.h5'}: is an input "
+                             f"(read with INPUT {tmp_path / 'beam.xdmf'})")
+    assert (tmp_path / "beam.h5").read_bytes() == (MESHIO / "beam.h5").read_bytes()
+
+
 def test_set_names_reach_a_gmsh_file_as_typed(tmp_path):
     # Gmsh physical names keep their case: --density bus=250 is the set 'bus' (the
     # option once upper-cased every name, so a lower-case Gmsh set could not be named)

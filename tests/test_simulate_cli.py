@@ -131,6 +131,9 @@ def test_bad_study_lists_are_one_line_errors(model_file, tmp_path):
     sc = write(tmp_path, SCENARIO)
     assert_one_line_error(run("simulate", model_file, "-s", sc, "--compare", "full,stiff"), "--compare", "stiff")
     assert_one_line_error(run("simulate", model_file, "-s", sc, "--truncation", "1,x"), "--truncation", "'x'")
+    # without --scenario too: the list is refused before the note about the default run
+    assert_one_line_error(run("simulate", model_file, "--compare", "full,stiff"), "--compare", "stiff")
+    assert_one_line_error(run("simulate", model_file, "--truncation", "x"), "--truncation", "'x'")
 
 
 def test_missing_files_are_one_line_errors(model_file, tmp_path):

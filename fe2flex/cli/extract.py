@@ -108,9 +108,10 @@ def command(input: Path, output: Path | None, deck, no_surface: bool, mode_field
     """Integrate FE modal output (CalculiX .frd + deck, or any registered reader) into a model file."""
     from ..extraction import extract
     from ..readers import input_files
+    label = "-o" if output is not None else "the default -o (INPUT with the suffix .h5)"
     output = output if output is not None else input.with_suffix(".h5")
     read = [(f"read with INPUT {input}", p) for p in input_files(input, deck=deck)[1:]]
-    refuse_overwrite([("INPUT", input), ("--deck", deck), *read], {"-o": output})
+    refuse_overwrite([("INPUT", input), ("--deck", deck), *read], {label: output})
     big = input.is_file() and input.stat().st_size > PROGRESS_ABOVE
     with progress_bar(big and not quiet, "reading") as progress:
         model, report = extract(input, deck=deck, surface=not no_surface, mode_fields=mode_field,

@@ -18,22 +18,30 @@ from .options import FILE, emit_json, note, refuse_overwrite, say, summary_optio
 from .progress import RunProgress
 
 
-def run_and_report(model, scenario, truncation=None, compare=None, progress=None, histories=None) -> tuple:
-    """(trajectory, report) of the scenario on the model, with the studies asked
-    for; progress: simulate's callback for the scenario's own run; histories: a
-    dict that receives the --compare runs' errors over time (for the pictures)."""
+def study_lists(model, truncation=None, compare=None) -> tuple:
+    """(mode counts or None, notes, hypotheses) of --truncation and --compare,
+    checked against the model: a bad list is refused before anything runs."""
     from ..errors import ScenarioError
-    from ..simulation.report import run_report
-    from ..simulation.run import simulate
     from ..simulation.scenario import scenario_spec
-    from ..simulation.studies import hypothesis_comparison, mode_counts, parse_list, truncation_study
-    # the study lists are checked before anything runs
+    from ..simulation.studies import mode_counts, parse_list
     counts, notes = mode_counts(truncation, model.n_modes) if truncation else (None, [])
     hyps = parse_list(compare, "--compare") if compare else []
     known = scenario_spec()["simulation"].keys["hypotheses"].enum
     for h in hyps:
         if h not in known:
             raise ScenarioError(f"--compare: {h!r} is not one of {', '.join(known)}")
+    return counts, notes, hyps
+
+
+def run_and_report(model, scenario, studies=(None, [], []), progress=None, histories=None) -> tuple:
+    """(trajectory, report) of the scenario on the model, with the studies of
+    ``studies`` (study_lists); progress: simulate's callback for the scenario's own
+    run; histories: a dict that receives the --compare runs' errors over time (for
+    the pictures)."""
+    from ..simulation.report import run_report
+    from ..simulation.run import simulate
+    from ..simulation.studies import hypothesis_comparison, truncation_study
+    counts, notes, hyps = studies
     traj = simulate(model, scenario, progress=progress)
     report = run_report(model, scenario, traj)
     if counts is not None:
@@ -118,6 +126,7 @@ def command(model_file, scenario, states, rrd, report_path, check, truncation, c
         from ..viz.plots import require_matplotlib
         require_matplotlib()  # before the run, not after it
     model = checked_model(model_file, force)
+    studies = study_lists(model, truncation, compare)     # refused before anything is said or run
     if scenario is None:
         sc = default_scenario()
         if not quiet:
@@ -125,8 +134,7 @@ def command(model_file, scenario, states, rrd, report_path, check, truncation, c
     else:
         sc = load_scenario(scenario)
     histories = {}
-    traj, report = run_and_report(model, sc, truncation=truncation, compare=compare,
-                                  progress=RunProgress(quiet), histories=histories)
+    traj, report = run_and_report(model, sc, studies, progress=RunProgress(quiet), histories=histories)
     kind = f"simulate {Path(scenario).name}" if scenario is not None else "simulate (default free drift)"
     written = write_outputs(traj, model, report, states, rrd, report_path, scenario_source=sc.source,
                             histories=histories, plots=plots, name=recording_name(model_file, kind, traj))

@@ -94,6 +94,21 @@ def _wheels(tables: list, spec: dict, symbols) -> WheelCluster:
                         col("Ys"), col("Yt"), col("Iws"), tuple(r["kind"] for r in rows))
 
 
+def _named(parse):
+    """``parse(text, name)`` whose every SpecError starts with ``name`` (the file):
+    the key tables name the place in the file, this names the file."""
+    def named(text: str, name: str = parse.__defaults__[0]):
+        try:
+            return parse(text, name)
+        except SpecError as e:
+            if str(e).startswith(f"{name}: "):
+                raise
+            raise SpecError(f"{name}: {e}") from None
+    named.__doc__, named.__name__ = parse.__doc__, parse.__name__
+    return named
+
+
+@_named
 def wheels_from_spec(text: str, name: str = "wheels") -> WheelCluster:
     """The [[wheel]] tables of a TOML ``text`` (the keys of a build spec's
     [[wheel]]; nothing else is allowed) as a WheelCluster."""
@@ -107,6 +122,7 @@ def wheels_from_spec(text: str, name: str = "wheels") -> WheelCluster:
     return wheels
 
 
+@_named
 def model_from_spec(text: str, name: str = "spec") -> FlexModel:
     """Parse the TOML ``text`` (a build spec) into a FlexModel; ``name`` is used in messages."""
     doc = parse_toml(text, name)
