@@ -51,3 +51,28 @@ def test_the_build_spec_document_lists_every_key_the_parser_reads():
     for section, s in spec.items():
         for key in s["keys"]:
             assert f"| `{key}` |" in text, (section, key)
+
+
+def _table_rows() -> dict:
+    """command -> its row of the README's command table."""
+    rows = [line for line in (ROOT / "README.md").read_text().splitlines() if line.startswith("| `fe2flex ")]
+    return {row.split("`")[1].split()[1]: row for row in rows}
+
+
+def test_the_readme_command_table_has_a_row_per_command():
+    assert set(_table_rows()) == set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", sorted(COMMANDS))
+def test_the_readme_command_row_names_every_option_and_no_other(command):
+    # the options as the command declares them against the README's row: an option
+    # renamed, added or dropped without the table (linearize's --hypotheses was missing)
+    row = _table_rows()[command]
+    cmd = cli.get_command(None, command)
+    opts = {o for p in cmd.params for o in [*getattr(p, "opts", []), *getattr(p, "secondary_opts", [])]}
+    named = set(re.findall(r"(?<![\w\-\[])(--?[a-z][\w-]*)", row))
+    assert named <= opts, f"the README names {sorted(named - opts)} for `fe2flex {command}`, which has no such option"
+    # -o/--output, -q/--quiet, --out-dir, --help: by their short form or the table's common text
+    missing = [o for o in opts if o.startswith("--") and o not in row
+               and o not in ("--output", "--quiet", "--out-dir", "--help")]
+    assert not missing, f"the README's row for `fe2flex {command}` omits {missing}"
