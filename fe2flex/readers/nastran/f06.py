@@ -40,11 +40,18 @@ def _f(s: str) -> float:
 
 
 def text_lines(path: Path) -> list:
-    """The lines of a printed Nastran file (latin-1: the F06 and punch are ASCII)."""
+    """The lines of a printed Nastran file (latin-1: the F06 and punch are ASCII).
+    Nastran ends every line it prints: a last line without its end is a file cut
+    short inside it, and is left out (its last number may be cut: "1.545038E-02"
+    read as "1.54"), so the block it belongs to is incomplete and refused as such."""
     try:
-        return path.read_text(encoding="latin-1").splitlines()
+        text = path.read_text(encoding="latin-1")
     except OSError as e:
         raise ReadError(f"{path}: cannot read ({e.strerror})") from None
+    lines = text.splitlines()
+    if lines and not text.endswith(("\n", "\r")):
+        lines.pop()
+    return lines
 
 
 def read_f06(path) -> Results:
@@ -95,7 +102,23 @@ def read_f06(path) -> Results:
         i += 1
     if modes:
         out.modes = _stack(modes, eig, cyc, path)
+        _check_cut_short(out, path)
     return out
+
+
+def _check_cut_short(out: Results, path: Path) -> None:
+    """The eigenvalue table comes before the eigenvectors: modes it lists with a
+    generalized mass (an eigenvector was computed) after the last eigenvector
+    printed mean an F06 that ends early; read, it would give fewer modes silently."""
+    if out.lama is None:
+        return
+    last = int(out.modes.mode_numbers.max())
+    listed = out.lama.mode[out.lama.generalized_mass != 0]
+    after = listed[listed > last]
+    if len(after):
+        raise ReadError(f"{path}: eigenvectors end at mode {last}, but the eigenvalue table lists modes up to "
+                        f"{int(after.max())} ({len(after)} more): the F06 is cut short (or OMODES printed only "
+                        f"the first modes); read the run's OP2 or a whole F06")
 
 
 def _vector_row(r, block: dict, path: Path, i: int) -> None:
@@ -113,6 +136,9 @@ def _vector_row(r, block: dict, path: Path, i: int) -> None:
 
 def _stack(modes: dict, eig: dict, cyc: dict, path: Path) -> Eigenvectors:
     numbers = sorted(modes)
+    for m in numbers:
+        if not modes[m]:
+            raise ReadError(f"{path}: eigenvector {m} has no grid rows: the F06 ends early?")
     grids = sorted(modes[numbers[0]])
     vals = np.zeros((len(numbers), len(grids), 6))
     for k, m in enumerate(numbers):
@@ -157,7 +183,11 @@ def _starred(lines: list, i: int, n: int, path: Path) -> tuple[np.ndarray, int]:
     while i < len(lines) and len(rows) < n:
         s = lines[i].strip()
         if s.startswith("*"):
-            rows.append([_f(v) for v in s.strip("*").split()])
+            try:
+                rows.append([_f(v) for v in s.strip("*").split()])
+            except ValueError:
+                raise ReadError(f"{path}:{i + 1}: the grid point weight generator block: cannot read "
+                                f"{s!r}") from None
         i += 1
     if len(rows) < n:
         raise ReadError(f"{path}:{i}: the grid point weight generator block ends early")
@@ -182,7 +212,11 @@ def _gpwg(lines: list, i: int, out: Results, path: Path) -> int:
     while i < len(lines) and len(axes) < 3:
         p = lines[i].split()
         if p and p[0] in ("X", "Y", "Z"):
-            axes.append([_f(v) for v in p[1:5]])
+            try:
+                axes.append([_f(v) for v in p[1:5]])
+            except ValueError:
+                raise ReadError(f"{path}:{i + 1}: the grid point weight generator block: cannot read "
+                                f"{lines[i].strip()!r}") from None
         i += 1
     IS, i = _starred(lines, i, 3, path)
     IQ, i = _starred(lines, i, 3, path)
