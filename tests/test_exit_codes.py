@@ -146,7 +146,8 @@ def test_ctrl_c_exits_130_in_one_line_and_writes_nothing(command, files, tmp_pat
     _break(monkeypatch, command, KeyboardInterrupt())
     r = run(command, *_args(ARGS[command], files, tmp_path))
     assert r.exit_code == exit_codes.EXIT_INTERRUPTED == 130
-    assert r.stderr.strip().splitlines()[-1] == "fe2flex: interrupted"
+    assert r.stderr.splitlines()[-1] == "fe2flex: interrupted"
+    assert "" not in r.stderr.splitlines(), repr(r.stderr)     # click's own Ctrl-C handler printed a blank line
     assert "Traceback" not in r.stderr and "Aborted" not in r.stderr
     assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ..errors import ParameterError
-from .options import FILE, quiet_option, refuse_overwrite, say
+from .options import FILE, checked_model, force_option, quiet_option, refuse_overwrite, say
 
 
 def _point(text: str) -> tuple[float, float, float]:
@@ -32,18 +32,18 @@ def _point(text: str) -> tuple[float, float, float]:
               help="an analysis node at the surface point nearest X,Y,Z (m, body axes about O); repeatable")
 @click.option("--second-order", is_flag=True,
               help="set 42's '2nd Order Flex' flag in the SC block (docs/42.md: what it adds)")
+@force_option("export")
 @quiet_option()
 def command(model_file: Path, target: str, out_dir: Path, name: str | None, nodes: tuple, nodes_at: tuple,
-            second_order: bool, quiet: bool):
+            second_order: bool, force: bool, quiet: bool):
     """Write MODEL_FILE as body 0 of a 42 spacecraft: its flex file, node file
     and the body block to paste into the SC file (docs/42.md)."""
-    from .. import load
     from ..export import body0, write_42
     from ..export.nasa42_files import file_names
     base = name or model_file.stem
     refuse_overwrite({"MODEL_FILE": model_file},
                      {f"--out-dir's {kind} file": out_dir / f for kind, f in file_names(base).items()})
-    model = load(model_file)
+    model = checked_model(model_file, force, "export")
     b = body0(model, points=nodes, near=[_point(t) for t in nodes_at])   # nodes -> --node (cli/main.py)
     paths = write_42(b, out_dir, base, second_order=second_order, source=model_file.name)
     for kind in ("flex", "nodes", "sc"):

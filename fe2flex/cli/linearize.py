@@ -15,7 +15,8 @@ from pathlib import Path
 import click
 
 from ..errors import Fe2flexError, ScenarioError
-from .options import FILE, emit_json, note, output_option, read_text, refuse_overwrite, say, summary_options
+from .options import (FILE, checked_model, emit_json, force_option, note, output_option, read_text, refuse_overwrite,
+                      say, summary_options)
 
 FORMATS = {".h5": "hdf5", ".hdf5": "hdf5", ".mat": "mat"}
 
@@ -101,10 +102,10 @@ def summary_dict(sys, output) -> dict:
 @click.option("--modal", is_flag=True, help="modal (block-diagonal) form")
 @click.option("--trim", is_flag=True,
               help="first move the point to the equilibrium of eps and the wheel motors (static deflection, holding torques)")
+@force_option("linearise")
 @summary_options
-def command(model_file, output, about, at, hypotheses, translation, points, modal, trim, quiet, as_json):
+def command(model_file, output, about, at, hypotheses, translation, points, modal, trim, force, quiet, as_json):
     """Linearise MODEL_FILE about an operating point; write A, B, C, D with names and units."""
-    from .. import load
     from ..control import OperatingPoint, linearize
     fmt = FORMATS.get(output.suffix.lower())
     if fmt is None:
@@ -114,7 +115,7 @@ def command(model_file, output, about, at, hypotheses, translation, points, moda
     refuse_overwrite({"MODEL_FILE": model_file, "--about": about, "--at": at}, {"-o": output})
     if about is not None and hypotheses is not None:
         raise Fe2flexError("--hypotheses: --about takes the scenario's [simulation].hypotheses")
-    model = load(model_file)
+    model = checked_model(model_file, force, "linearise")
     if about is not None:
         from ..simulation.scenario import load_scenario
         point = OperatingPoint.from_scenario(model, load_scenario(about))

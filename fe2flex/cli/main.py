@@ -64,6 +64,11 @@ def _os_reason(e: OSError) -> str:
     return f"{e.filename}: {reason}" if getattr(e, "filename", None) else reason
 
 
+class _CtrlC(Exception):
+    """Ctrl-C carried past click's own handler (which prints an empty line on
+    stderr before its Abort) to ``main``'s one line."""
+
+
 class Fe2flexGroup(click.Group):
     """The fe2flex group: commands registered from COMMANDS, errors mapped to
     exit codes in ``main`` (the console script and click's test runner both
@@ -80,6 +85,8 @@ class Fe2flexGroup(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
+        except KeyboardInterrupt:
+            raise _CtrlC() from None
         except ParameterError as e:  # the library names its keyword; the user typed a flag
             sub = ctx.invoked_subcommand and self.get_command(ctx, ctx.invoked_subcommand)
             flag = _flag(sub, e.parameter)
@@ -102,7 +109,7 @@ class Fe2flexGroup(click.Group):
         except click.ClickException as e:
             click.echo(f"fe2flex: error: {e.format_message()}", err=True)
             code = EXIT_ERROR
-        except (click.Abort, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+        except (click.Abort, KeyboardInterrupt, _CtrlC):  # click turns Ctrl-C into Abort
             click.echo("fe2flex: interrupted", err=True)
             code = EXIT_INTERRUPTED
         except Interrupted as e:

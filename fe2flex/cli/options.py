@@ -37,6 +37,29 @@ def summary_options(f):
     return quiet_option()(json_option()(f))
 
 
+def force_option(verb: str):
+    """``--force``: ``verb`` (simulate, linearise, export) a model `validate` rejects."""
+    return click.option("--force", is_flag=True,
+                        help=f"{verb} a model that `fe2flex validate` rejects (its problems are warned about)")
+
+
+def checked_model(model_file: Path, force: bool, verb: str):
+    """The model of ``model_file``; one that `validate` rejects is refused
+    (Fe2flexError naming its first problem) unless ``force``, then warned about:
+    what a command makes of it (a run, a linear model, a 42 flex file) would not
+    mean anything."""
+    from .. import load
+    from ..h5.validate import validate_file
+    problems = validate_file(model_file)
+    if problems and not force:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise Fe2flexError(f"{model_file}: fails `fe2flex validate`: {problems[0]}{more}; "
+                           f"give --force to {verb} it anyway")
+    for p in problems:
+        warn(f"{model_file}: {p} (going on: --force)")
+    return load(model_file)
+
+
 def say(text: str, quiet: bool = False) -> None:
     """Data on stdout (the summary, "wrote ..."), unless ``quiet``."""
     if not quiet:

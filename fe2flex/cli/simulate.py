@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from .options import FILE, emit_json, note, refuse_overwrite, say, summary_options, warn
+from .options import FILE, checked_model, emit_json, force_option, note, refuse_overwrite, say, summary_options, warn
 from .progress import RunProgress
 
 
@@ -81,22 +81,6 @@ def write_outputs(traj, model, report, states=None, rrd=None, report_path=None, 
     return written
 
 
-def checked_model(model_file: Path, force: bool):
-    """The model of ``model_file``; one that `validate` rejects is refused
-    (Fe2flexError naming its first problem) unless ``force``, then warned about."""
-    from .. import load
-    from ..errors import Fe2flexError
-    from ..h5.validate import validate_file
-    problems = validate_file(model_file)
-    if problems and not force:
-        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
-        raise Fe2flexError(f"{model_file}: fails `fe2flex validate`: {problems[0]}{more}; "
-                           "give --force to simulate it anyway")
-    for p in problems:
-        warn(f"{model_file}: {p} (simulating anyway: --force)")
-    return load(model_file)
-
-
 @click.command("simulate")
 @click.argument("model_file", type=FILE)
 @click.option("-s", "--scenario", type=FILE, default=None,
@@ -109,7 +93,7 @@ def checked_model(model_file: Path, force: bool):
               help="mode counts to compare with the full set, e.g. 1,2,4,8,all")
 @click.option("--compare", default=None, metavar="LIST",
               help="hypotheses to compare with the full model, e.g. full,rigid,no-translation")
-@click.option("--force", is_flag=True, help="simulate a model that `fe2flex validate` rejects (warned about)")
+@force_option("simulate")
 @click.option("--plots", type=click.Path(file_okay=False, path_type=Path), default=None, metavar="DIR",
               help="write PNG plots of the checks and the studies into DIR (needs matplotlib: fe2flex[plots])")
 @summary_options
@@ -125,7 +109,7 @@ def command(model_file, scenario, states, rrd, report_path, check, truncation, c
     if plots is not None:
         from ..viz.plots import require_matplotlib
         require_matplotlib()  # before the run, not after it
-    model = checked_model(model_file, force)
+    model = checked_model(model_file, force, "simulate")
     studies = study_lists(model, truncation, compare)     # refused before anything is said or run
     if scenario is None:
         sc = default_scenario()

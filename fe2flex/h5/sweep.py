@@ -19,6 +19,7 @@ Readable with bare h5py by the documented names::
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -85,6 +86,8 @@ def create_results(path, attrs: dict, parameters, values, metrics, histories, hi
 def results_attrs(path) -> dict:
     """The root attributes of the results file at ``path`` as text (ModelFileError
     when it is not one, or is of a newer version)."""
+    if not Path(path).exists():
+        raise ModelFileError(f"{path}: no such file")
     try:
         with h5py.File(path, "r") as f:
             attrs = {k: (text(v) if isinstance(v, (bytes, str, np.bytes_)) else v) for k, v in f.attrs.items()}

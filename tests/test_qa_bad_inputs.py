@@ -1,0 +1,51 @@
+"""Bad inputs as a new user types them, across commands: each one line naming
+what and where, exit 1, nothing written (found by trying every command with a
+missing file, a directory, a wrong kind of file)."""
+from __future__ import annotations
+
+import pytest
+
+from cli_helpers import assert_one_line_error, run
+
+
+@pytest.mark.parametrize("command", ["validate", "inspect", "simulate", "sweep-report"])
+def test_a_missing_file_is_named_as_missing(command, tmp_path):
+    # sweep-report said "not an HDF5 file" of a file that is not there
+    assert_one_line_error(run(command, tmp_path / "nope.h5"), f"{tmp_path / 'nope.h5'}: no such file")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture
+def invalid_model(tmp_path):
+    """A model `validate` rejects: one modal stiffness negative (k not semidefinite)."""
+    import h5py
+    import numpy as np
+    from model_factory import point_cloud_model
+    path = tmp_path / "bad.h5"
+    point_cloud_model(np.random.default_rng(2), N=2, K=0).save(path)
+    with h5py.File(path, "r+") as f:
+        k = f["/modes/modal_stiffness"][()]
+        k[0, 0] = -k[0, 0]
+        f["/modes/modal_stiffness"][...] = k
+    assert run("validate", path).exit_code == 2
+    return path
+
+
+@pytest.mark.parametrize("command, out", [("linearize", "lin.h5"), ("export", "e42")])
+def test_a_model_validate_rejects_is_refused_by_linearize_and_export_unless_forced(command, out, invalid_model,
+                                                                                   tmp_path):
+    # as simulate does: a linear model or a 42 flex file of it would not mean anything
+    target = tmp_path / out
+    if command == "export":
+        target.mkdir()
+        args = ("export", invalid_model, "--to", "42", "-o", target)
+    else:
+        args = ("linearize", invalid_model, "-o", target)
+    verb = {"linearize": "linearise", "export": "export"}[command]
+    assert_one_line_error(run(*args), f"{invalid_model}: fails `fe2flex validate`: /modes/modal_stiffness: k not "
+                                      f"positive semidefinite", f"give --force to {verb} it anyway")
+    assert not target.exists() or list(target.iterdir()) == []
+    r = run(*args, "--force", "-q")
+    assert r.exit_code == 0, r.stderr
+    assert "warning: " in r.stderr and "(going on: --force)" in r.stderr
+    assert target.exists() and (target.is_file() or list(target.iterdir()))
