@@ -18,6 +18,28 @@ def _reason(e: OSError, tmp: Path, final: Path) -> str:
     return (e.strerror or str(e)).replace(str(tmp), str(final)) or type(e).__name__
 
 
+def _checked(final: Path) -> Path:
+    """The temporary name of ``final``, once its directory is known to exist."""
+    if not final.parent.is_dir():
+        raise Fe2flexError(f"{final}: cannot write, the directory {final.parent} does not exist")
+    if final.is_dir():
+        raise Fe2flexError(f"{final}: is a directory")
+    return final.with_name(f".{final.name}.tmp-{os.getpid()}")
+
+
+def check_writable(path) -> None:
+    """Fe2flexError now (naming ``path`` and the reason) if atomic_path could not
+    write ``path`` later: a command checks its outputs before a long run, not after."""
+    final = Path(path)
+    tmp = _checked(final)
+    try:
+        tmp.touch()
+    except OSError as e:
+        raise Fe2flexError(f"{final}: cannot write: {_reason(e, tmp, final)}") from e
+    with contextlib.suppress(OSError):
+        tmp.unlink()
+
+
 @contextlib.contextmanager
 def atomic_path(path):
     """Yield a temporary path beside ``path``; on success rename it to ``path``,
@@ -28,11 +50,7 @@ def atomic_path(path):
     whichever writer (h5py, rerun, plain text) comes next; an OSError while
     writing or renaming is reported the same way (never by the temporary name)."""
     final = Path(path)
-    if not final.parent.is_dir():
-        raise Fe2flexError(f"{final}: cannot write, the directory {final.parent} does not exist")
-    if final.is_dir():
-        raise Fe2flexError(f"{final}: is a directory")
-    tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
+    tmp = _checked(final)
     try:
         try:
             tmp.touch()

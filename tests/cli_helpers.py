@@ -19,3 +19,22 @@ def assert_one_line_error(result, *fragments, code=1):
     assert "Traceback" not in result.output + result.stderr
     for frag in fragments:
         assert frag in lines[0], (frag, lines[0])
+
+
+def read_only_dir(tmp_path):
+    """A directory this user may not write in: a mode-555 one, or sysfs for root
+    (whom file modes do not stop); skips the test when there is none."""
+    import os
+    from pathlib import Path
+
+    import pytest
+    if os.geteuid() != 0:
+        d = tmp_path / "ro"
+        d.mkdir()
+        d.chmod(0o555)
+        return d
+    try:
+        (Path("/sys") / ".fe2flex-probe").touch()
+    except OSError:
+        return Path("/sys")
+    pytest.skip("no directory this user cannot write to")

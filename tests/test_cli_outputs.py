@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_helpers import assert_one_line_error, run
+from cli_helpers import assert_one_line_error, read_only_dir, run
 from model_factory import point_cloud_model
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -112,24 +112,9 @@ def test_mount_wheels_rewrites_its_model_in_place_only_with_replace(model, tmp_p
 
 # -- the OS refuses the write: the final name and the reason, never the temporary name
 
-def _read_only_dir(tmp_path):
-    """A directory this user may not write in: a mode-555 one, or sysfs for root
-    (whom file modes do not stop)."""
-    if os.geteuid() != 0:
-        d = tmp_path / "ro"
-        d.mkdir()
-        d.chmod(0o555)
-        return d
-    try:
-        (Path("/sys") / ".fe2flex-probe").touch()
-    except OSError:
-        return Path("/sys")
-    pytest.skip("no directory this user cannot write to")
-
-
 @pytest.mark.parametrize("what", ["build", "extract", "--states", "--rrd", "--report"])
 def test_a_directory_the_os_refuses_is_one_line_naming_the_file_and_the_reason(what, model, tmp_path):
-    d = _read_only_dir(tmp_path)
+    d = read_only_dir(tmp_path)
     out = d / "out.file"
     if what == "build":
         r = run("build", ROOT / "sample_meshes" / "di_gennaro.toml", "-o", out)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from cli_helpers import assert_one_line_error, run
+from cli_helpers import assert_one_line_error, read_only_dir, run
 
 
 @pytest.mark.parametrize("command", ["validate", "inspect", "simulate", "sweep-report"])
@@ -49,3 +49,19 @@ def test_a_model_validate_rejects_is_refused_by_linearize_and_export_unless_forc
     assert r.exit_code == 0, r.stderr
     assert "warning: " in r.stderr and "(going on: --force)" in r.stderr
     assert target.exists() and (target.is_file() or list(target.iterdir()))
+
+
+@pytest.mark.parametrize("option", ["--states", "--rrd", "--report"])
+def test_an_output_the_os_refuses_is_refused_before_the_run(option, tmp_path, monkeypatch):
+    # the run (minutes, hours) used to go first and end in "cannot write"
+    import importlib
+    import numpy as np
+    from model_factory import point_cloud_model
+
+    def started(*a, **k):
+        raise AssertionError("the run started")
+    monkeypatch.setattr(importlib.import_module("fe2flex.simulation.run"), "simulate", started)
+    point_cloud_model(np.random.default_rng(4), N=2, K=0).save(tmp_path / "m.h5")
+    out = read_only_dir(tmp_path) / "out.file"
+    assert_one_line_error(run("simulate", tmp_path / "m.h5", option, out, "-q"),
+                          f"{out}: cannot write: Permission denied")

@@ -108,8 +108,8 @@ def same_file(a, b) -> bool:
 
 
 def refuse_overwrite(inputs: dict, outputs: dict, in_place: dict | None = None) -> None:
-    """Refuse (one-line error) an output that is one of the inputs, or two
-    outputs on one file. ``inputs`` and ``outputs`` map what the user calls each
+    """Refuse (one-line error) an output that is one of the inputs, two outputs
+    on one file, or an output its directory will not take (before any work). ``inputs`` and ``outputs`` map what the user calls each
     file (an argument's name, an option's flag) to its path (None: not given),
     as a dict or as (name, path) pairs.
     ``in_place`` maps an output's name to the one input it may replace, for the
@@ -129,6 +129,10 @@ def refuse_overwrite(inputs: dict, outputs: dict, in_place: dict | None = None) 
         for b_name, b in outs[n + 1:]:
             if same_file(a, b):
                 raise Fe2flexError(f"{a_name} and {b_name} are the same file ({a}): give each output its own path")
+    from ..atomic import check_writable
+    for _, o in outs:
+        if o.parent.is_dir():   # a directory the command makes itself (demo --out-dir) is checked when made
+            check_writable(o)   # before the work: a long run must not end in "cannot write"
 
 
 def read_text(path: Path, what: str) -> str:
