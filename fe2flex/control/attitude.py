@@ -156,23 +156,29 @@ class EigenaxisSlew:
 
     def profile(self, t: float) -> tuple[float, float, float]:
         """(theta rad, theta' rad/s, theta'' rad/s^2) at time t."""
-        a, ta, tc = self.accel_limit, self.t_acc, self.t_coast
-        tau = t - self.t0
-        w_peak = a * ta
-        if tau <= 0.0:
-            return 0.0, 0.0, 0.0
-        if tau < ta:
-            return 0.5 * a * tau ** 2, a * tau, a
-        th1 = 0.5 * a * ta ** 2
-        if tau < ta + tc:
-            return th1 + w_peak * (tau - ta), w_peak, 0.0
-        if tau < 2 * ta + tc:
-            d = tau - ta - tc
-            return th1 + w_peak * tc + w_peak * d - 0.5 * a * d ** 2, w_peak - a * d, -a
-        return self.angle, 0.0, 0.0
+        return trapezoid(t - self.t0, self.accel_limit, self.t_acc, self.t_coast, self.angle)
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         th, thd, thdd = self.profile(t)
         e = self.axis
         qr = quaternion_product(self.q0, np.concatenate([[np.cos(th / 2)], np.sin(th / 2) * e]))
         return qr, thd * e, thdd * e
+
+
+def trapezoid(tau: float, a: float, ta: float, tc: float, angle: float) -> tuple[float, float, float]:
+    """(theta rad, theta' rad/s, theta'' rad/s^2) of EigenaxisSlew's profile tau s
+    after its start: accelerate at a rad/s^2 for ta s, coast for tc s,
+    decelerate for ta s, then hold ``angle`` rad. Scalars only: kernels.py
+    compiles this very function (one formula for both controllers)."""
+    w_peak = a * ta
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau < ta:
+        return 0.5 * a * tau ** 2, a * tau, a
+    th1 = 0.5 * a * ta ** 2
+    if tau < ta + tc:
+        return th1 + w_peak * (tau - ta), w_peak, 0.0
+    if tau < 2 * ta + tc:
+        d = tau - ta - tc
+        return th1 + w_peak * tc + w_peak * d - 0.5 * a * d ** 2, w_peak - a * d, -a
+    return angle, 0.0, 0.0

@@ -3,10 +3,18 @@
 At t_k = k period the controller reads the state (with the [controller] table's
 measurement noise) and returns a Command (fe2flex.control.controller); the
 command is held constant (zero-order hold) until t_k+1, and the integrator
-restarts at every sample (its inputs jump there). On the numba backend each
-sample period is one compiled.CompiledRun.advance with the command as its held
-input vector (the loop stays compiled between samples; the controller is Python,
-called once per period); elsewhere solve_ivp integrates each period.
+restarts at every sample (its inputs jump there). Three drivers, one semantics:
+
+- the built-in controller on the numba backend: the controller compiled
+  (fe2flex.control.kernels) and run inside the compiled loop at the samples,
+  Python coming back only between slices (closed_loop_compiled.py);
+- a Python controller (or control_loop="python") on the numba backend: each
+  sample period one compiled.CompiledRun.advance with the command as its held
+  input vector, the controller called from Python once per period;
+- elsewhere: solve_ivp over each period.
+
+The measurement noise is drawn for the whole run before it starts (Sensor), so
+every driver reads the same numbers.
 
 How a command enters: the axes the controller drives are given a constant-zero
 [[input]] of the command's kind (so the drive and the compiled input encoding
@@ -25,7 +33,7 @@ from ..control.controller import AttitudeController, Command, Drive, Measurement
 from ..dynamics import Dynamics, Loads, WheelDrive
 from ..dynamics.inputs import input_starts
 from ..dynamics.kinematics import quaternion_product
-from ..errors import Interrupted, ScenarioError, SimulationError
+from ..errors import Interrupted, ParameterError, ScenarioError, SimulationError
 from .diagnostics import linear_range
 from .inputs import encode_inputs, make_drive, make_loads
 from .profiles import Constant
@@ -81,6 +89,9 @@ def command_scenario(sc, drive: Drive):
     return replace(sc, inputs=sc.inputs + tuple(extra))
 
 
+NOT_FINITE = "controller: a command is not finite"
+
+
 def command_vector(cmd: Command, drive: Drive, K: int, N: int) -> np.ndarray:
     """The held input vector u (compiled layout) of a Command."""
     g0, s0, f0, t0, _, size = input_starts(K, N)
@@ -102,36 +113,47 @@ def command_vector(cmd: Command, drive: Drive, K: int, N: int) -> np.ndarray:
             raise ScenarioError(f"controller: command.{name} given, but the loop does not drive the external {name}")
         u[start:start + 3] = np.asarray(values, dtype=float).reshape(3)
     if not np.all(np.isfinite(u)):
-        raise SimulationError("controller: a command is not finite")
+        raise SimulationError(NOT_FINITE)
     return u
 
 
 class Sensor:
     """The measurement of a state vector: the [controller] table's Gaussian noise
-    (a small rotation per body axis on the attitude; additive elsewhere), seeded."""
+    (a small rotation per body axis on the attitude; additive elsewhere), seeded.
+
+    The noise of all ``samples`` samples is drawn up front into ``noise`` (one
+    row per sample: attitude (3), omega (3), gimbal angle, gimbal rate, wheel
+    speed (K each); zero where a deviation is 0), in the order the samples would
+    draw it one at a time (numpy's Generator, seed [controller].seed), so the
+    Python driver and the compiled loop read the same numbers."""
 
     PARTS = ("omega", "gimbal_angle", "gimbal_rate", "wheel_speed")
 
-    def __init__(self, layout, cfg: dict):
+    def __init__(self, layout, cfg: dict, samples: int):
         self.lay = layout
-        self.rng = np.random.default_rng(int(cfg["seed"]))
-        self.sd = {k: float(cfg[f"noise_{k}"]) for k in ("attitude", "rate", "gimbal_angle", "gimbal_rate",
-                                                           "wheel_speed")}
-        self.sd["omega"] = self.sd["rate"]
-        self.slices = [getattr(layout, k) for k in self.PARTS]
+        sd = {k: float(cfg[f"noise_{k}"]) for k in ("attitude", "rate", "gimbal_angle", "gimbal_rate",
+                                                      "wheel_speed")}
+        K = layout.K
+        scale = np.concatenate([np.full(n, sd[k]) for k, n in (("attitude", 3), ("rate", 3), ("gimbal_angle", K),
+                                                                 ("gimbal_rate", K), ("wheel_speed", K))])
+        drawn = scale > 0
+        self.noise = np.zeros((samples, scale.size))
+        rng = np.random.default_rng(int(cfg["seed"]))
+        # row by row the stream a draw per sample and part would take (0 + sd z: exactly sd z)
+        self.noise[:, drawn] = rng.standard_normal((samples, int(drawn.sum()))) * scale[drawn]
+        self.attitude = sd["attitude"] > 0
+        cols = (slice(3, 6), slice(6, 6 + K), slice(6 + K, 6 + 2 * K), slice(6 + 2 * K, 6 + 3 * K))
+        self.slices = [(getattr(layout, name), c) for name, c in zip(self.PARTS, cols)]
 
-    def __call__(self, t: float, y: np.ndarray) -> Measurement:
-        sd, rng = self.sd, self.rng
+    def __call__(self, k: int, t: float, y: np.ndarray) -> Measurement:
+        """The measurement at sample k (time t s) of the state y."""
+        row = self.noise[k]
         q = y[self.lay.quaternion]
         q = q / np.sqrt(q @ q)
-        if sd["attitude"] > 0:
-            v = 0.5 * rng.normal(scale=sd["attitude"], size=3)
+        if self.attitude:
+            v = 0.5 * row[0:3]
             q = quaternion_product(q, np.concatenate([[np.sqrt(max(0.0, 1.0 - v @ v))], v]))
-        parts = [y[sl].copy() for sl in self.slices]
-        for k, name in enumerate(self.PARTS):
-            if sd[name] > 0:
-                parts[k] = parts[k] + rng.normal(scale=sd[name], size=parts[k].shape)
-        return Measurement(t, q, *parts)
+        return Measurement(t, q, *(y[sl] + row[cols] for sl, cols in self.slices))
 
 
 def sample_times(duration: float, period: float) -> np.ndarray:
@@ -142,15 +164,42 @@ def sample_times(duration: float, period: float) -> np.ndarray:
     return t
 
 
+def sample_edges(ts: np.ndarray, breakpoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(edges, offsets): the period [ts[k], ts[k+1]] is integrated through the
+    segments of edges[offsets[k]:offsets[k+1] + 1], its ends and the input
+    breakpoints strictly inside it (the integrator restarts at each)."""
+    bps = np.asarray(breakpoints, dtype=float)
+    edges = np.union1d(ts, bps[(bps > ts[0]) & (bps < ts[-1])])
+    return edges, np.searchsorted(edges, ts).astype(np.int64)
+
+
+def control_failure(singular: bool, t: float) -> str:
+    """The message of a controller that fails at t s: a steering law's 3x3
+    system singular, or else a command not finite."""
+    if singular:
+        return f"controller at t = {t:.6g} s: the steering law's 3x3 system is singular"
+    return NOT_FINITE
+
+
+#: how a closed loop runs: "compiled" (the built-in controller inside the
+#: compiled loop, closed_loop_compiled.py) or "python" (the controller called
+#: from Python at each sample, the loop compiled or not)
+CONTROL_LOOPS = ("compiled", "python")
+
+
 def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | None = None,
                          formulation: str | None = None, integrator: str | None = None, progress=None,
-                         **options):
+                         control_loop: str | None = None, **options):
     """Run ``scenario`` on ``model`` with a controller in the loop (module
     docstring): ``controller`` a callable f(t, Measurement) -> Command (or dict),
     optionally with a ``drive`` attribute (controller.Drive) saying which axes it
     drives; None: the built-in controller of the scenario's [controller] table.
-    Returns the Trajectory with ``control`` (trajectory.ControlLog) and
-    ``info["control"]`` (control_summary)."""
+    control_loop (CONTROL_LOOPS): None for "compiled" where it can be (the
+    built-in controller on the compiled DOP853), else "python". Returns the
+    Trajectory with ``control`` (trajectory.ControlLog) and ``info["control"]``
+    (control_summary)."""
+    if control_loop not in (None, *CONTROL_LOOPS):
+        raise ParameterError("control_loop", f"{control_loop!r} is not one of {', '.join(CONTROL_LOOPS)}")
     sc = scenario.fitted(model)
     cfg = controller_config(sc)
     q0 = np.asarray(sc.initial["quaternion"], dtype=float)
@@ -174,42 +223,59 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
     chosen = choose_integrator(dyn, method, sc2, float(cfg["period"]))
     method = getattr(chosen, "resolved", method)        # "auto": the one it took
     compiled_loop = chosen.loop == "compiled"
+    dop853 = compiled_loop and getattr(chosen, "scheme", "DOP853") == "DOP853"   # not the stiff scheme
+    in_compiled = builtin and dop853 and control_loop != "python"
+    if control_loop == "compiled" and not in_compiled:
+        name = getattr(chosen, "scheme", method) if compiled_loop else method
+        why = "a Python controller" if not builtin else f"integrator {name!r} (not the compiled DOP853)"
+        raise ParameterError("control_loop", f"'compiled' runs the built-in controller on the compiled DOP853, "
+                             f"not {why}")
     if not compiled_loop:
         dyn = _held_dynamics(model, sc2, hyp, form)
     times = sc.output_times
     ts = sample_times(sc.duration, float(cfg["period"]))
-    bps = sc2.breakpoints()
+    edges, offsets = sample_edges(ts, sc2.breakpoints())
     y0 = initial_state(dyn, sc2)
     enc = encode_inputs(sc2, model) if compiled_loop else None
-    sensor = Sensor(dyn.layout, cfg)
-    target = np.asarray(cfg["target"], dtype=float)
     nc, nu = len(ts) - 1, 2 * K + 6 + N
+    sensor = Sensor(dyn.layout, cfg, nc)
+    target = np.asarray(cfg["target"], dtype=float)
     nan = lambda *shape: np.full(shape, np.nan)  # noqa: E731
     log = ControlLog(time=ts[:-1].copy(), commanded_torque=nan(nc, 3), delivered_torque=nan(nc, 3),
                      reference=nan(nc, 4), pointing_error=nan(nc), singularity=nan(nc),
                      saturated=np.zeros((nc, 3), dtype=np.int8), command=np.zeros((nc, nu)))
     Y = np.empty((len(times), len(y0)))
     Y[0] = y0
-    clock = {"t": 0.0, "controller": 0.0}
-    stepper = _CompiledStepper(dyn, enc, y0, sc2, options, chosen) if compiled_loop else \
-        _ScipyStepper(dyn, sc2, chosen)
+    clock = {"t": 0.0, "controller": None if in_compiled else 0.0}
+    if in_compiled:
+        stepper = _compiled_loop(dyn, enc, y0, sc2, options, controller, sensor, progress, chosen)
+    else:
+        stepper = (_CompiledStepper(dyn, enc, y0, sc2, options, chosen, progress) if compiled_loop
+                   else _ScipyStepper(dyn, sc2, chosen))
     t_start = _time.perf_counter()
     try:
-        y = y0
-        for k in range(len(ts) - 1):
-            a, b = float(ts[k]), float(ts[k + 1])
-            c0 = _time.perf_counter()
-            cmd = Command.of(controller(a, sensor(a, y)))
-            u = command_vector(cmd, drive, K, N)
-            clock["controller"] += _time.perf_counter() - c0
-            _record(log, k, cmd, u, y, dyn.layout, target)
-            edges = np.concatenate([[a], bps[(bps > a) & (bps < b)], [b]])
-            y = stepper.step(u, edges, times, Y, y)
-            clock["t"] = b
-            if progress is not None:
-                progress_report(progress, stepper, b, sc.duration, t_start)
+        if in_compiled:
+            _run_compiled(stepper, ts, edges, offsets, sensor, times, Y, log, progress, sc.duration, t_start)
+        else:
+            y = y0
+            for k in range(nc):
+                a, b = float(ts[k]), float(ts[k + 1])
+                c0 = _time.perf_counter()
+                try:
+                    cmd = Command.of(controller(a, sensor(k, a, y)))
+                except np.linalg.LinAlgError:
+                    if not builtin:                 # a user's own: theirs to read
+                        raise
+                    raise SimulationError(control_failure(True, a)) from None
+                u = command_vector(cmd, drive, K, N)
+                clock["controller"] += _time.perf_counter() - c0
+                _record(log, k, cmd, u, y, dyn.layout, target)
+                y = stepper.step(u, edges[offsets[k]:offsets[k + 1] + 1], times, Y, y)
+                clock["t"] = b
+                if progress is not None:
+                    progress_report(progress, stepper, b, sc.duration, t_start)
     except KeyboardInterrupt:
-        raise Interrupted(clock["t"]) from None
+        raise Interrupted(stepper.run.t if in_compiled else clock["t"]) from None
     wall = _time.perf_counter() - t_start
     U = log.command
     k_of = np.clip(np.searchsorted(ts[:-1], times, side="right") - 1, 0, len(U) - 1)
@@ -222,7 +288,8 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
     traj.hypotheses, traj.formulation = hyp, form
     traj.n_rhs, traj.wall_time = stepper.evaluations, wall
     traj.info.update(integrator=method, loop=chosen.loop, messages=stepper.messages, n_modes=N, n_wheels=K,
-                     rtol=sc.rtol, atol=sc.atol, controller_wall_time=clock["controller"])
+                     rtol=sc.rtol, atol=sc.atol, control_loop="compiled" if in_compiled else "python",
+                     controller_wall_time=clock["controller"])
     if stepper.accepted is not None:
         traj.info.update(accepted_steps=stepper.accepted, rejected_steps=stepper.rejected)
     traj.control = log
@@ -232,6 +299,43 @@ def simulate_closed_loop(model, scenario, controller=None, *, hypotheses: str | 
         progress(Progress("done", float(times[-1]), float(sc.duration), stepper.accepted or 0,
                           stepper.rejected or 0, stepper.evaluations, wall))
     return traj
+
+
+def _compiled_loop(dyn, enc, y0, sc, options, controller, sensor, progress, chosen):
+    """The CompiledClosedLoop of the built-in ``controller``, its kernels loaded
+    (the compile phase reported to ``progress`` as an open-loop run's)."""
+    from ..control.kernels import controller_state, pack_controller
+    from .closed_loop_compiled import CompiledClosedLoop
+    loop = CompiledClosedLoop(dyn, enc, y0, sc, options, pack_controller(controller, dyn.layout.N, sensor.attitude),
+                              controller_state(controller))
+    loop.messages += [chosen.note] if getattr(chosen, "note", "") else []
+    _warm(loop.warm_up, progress, sc.duration)
+    return loop
+
+
+def _warm(warm_up, progress, duration) -> None:
+    """warm_up() -> (seconds, compiled?), reported to ``progress`` as the compile
+    phase (before and after: run.CompiledDOP853's)."""
+    from .compiled import Progress
+    if progress is not None:
+        progress(Progress("compile", 0.0, duration, 0, 0, 0, 0.0))
+    spent, fresh = warm_up()
+    if progress is not None:
+        progress(Progress("compile", 0.0, duration, 0, 0, 0, spent, "compiled" if fresh else "loaded"))
+
+
+def _run_compiled(loop, ts, edges, offsets, sensor, times, Y, log, progress, duration, t_start) -> None:
+    """loop.run_all, its record unpacked into the ControlLog ``log``."""
+    from ..control import kernels as kc
+    rec = np.empty((len(ts) - 1, kc.REC_SIZE))
+    on_slice = None if progress is None else (lambda r: progress_report(progress, r, r.t, duration, t_start))
+    loop.run_all(ts, edges, offsets, sensor.noise, times, Y, rec, log.command, on_slice)
+    log.commanded_torque[:] = rec[:, kc.REC_COMMANDED:kc.REC_COMMANDED + 3]
+    log.delivered_torque[:] = rec[:, kc.REC_DELIVERED:kc.REC_DELIVERED + 3]
+    log.reference[:] = rec[:, kc.REC_REFERENCE:kc.REC_REFERENCE + 4]
+    log.pointing_error[:] = rec[:, kc.REC_ERROR]
+    log.singularity[:] = rec[:, kc.REC_SINGULARITY]
+    log.saturated[:] = rec[:, kc.REC_SATURATED:kc.REC_SATURATED + 3] != 0
 
 
 def _record(log: ControlLog, k: int, cmd: Command, u, y, lay, target) -> None:
@@ -309,12 +413,12 @@ def _held_dynamics(model, sc, hyp, form) -> _HeldDynamics:
 class _CompiledStepper:
     """One CompiledRun carried from sample to sample (compiled.py's docstring)."""
 
-    def __init__(self, dyn, enc, y0, sc, options, chosen):
+    def __init__(self, dyn, enc, y0, sc, options, chosen, progress=None):
         from . import compiled
         rtol = max(float(sc.rtol), compiled.RTOL_FLOOR)
         self.messages = [] if rtol == sc.rtol else [f"rtol {sc.rtol:g} is too small, raised to {rtol:g}"]
         run_type, warm_up = chosen.runner()      # run.CompiledDOP853: DOP853's or the stiff one's
-        warm_up(dyn, enc, y0)
+        _warm(lambda: warm_up(dyn, enc, y0), progress, sc.duration)
         self.run = run_type(dyn, enc, y0, 0.0, rtol=rtol, atol=float(sc.atol),
                             control=options.get("step_control", compiled.DEFAULT_CONTROL),
                             limits=compiled.Limits.of(dyn.model, "energy" in dyn.conserves),

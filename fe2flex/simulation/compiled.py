@@ -239,14 +239,15 @@ class CompiledRun:
             if status == dop853.DONE:
                 return
             if status != dop853.SLICE:
-                raise SimulationError(self._failure(status))
+                raise SimulationError(self.failure(status))
 
     def _loop(self, edges, times, Y) -> int:
         """One slice of the compiled loop (a subclass swaps the scheme: stiff.StiffRun)."""
         return dop853.advance(self.coupled, self.model, self.work, self.enc, self.u_hold, self.buf, self.st,
                               edges, times, Y, self.ctl, self.lim, float(self.budget))
 
-    def _failure(self, status: int) -> str:
+    def failure(self, status: int) -> str:
+        """The SimulationError message of a failing advance status."""
         t = self.t
         if status == dop853.STEP_TOO_SMALL:
             return f"integration failed at t = {t:.6g} s: {STEP_MESSAGE}"
