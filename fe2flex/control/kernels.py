@@ -125,20 +125,26 @@ def controller_state(controller) -> np.ndarray:
     return cs
 
 
-_hamilton_c = njit(cache=True)(_hamilton)
-_rotation_c = njit(cache=True)(rotation_into)
-_starts_c = njit(cache=True)(starts)
-_input_starts_c = njit(cache=True)(input_starts)
-_trapezoid_c = njit(cache=True)(trapezoid)
+#: how every function here is compiled: cached; numpy's error model, so that a
+#: division by zero gives inf or NaN as the numpy controller's does (a command
+#: that is not finite is then NOT_FINITE, the Python driver's error) instead of
+#: raising ZeroDivisionError from compiled code
+_jit = njit(cache=True, error_model="numpy")
+
+_hamilton_c = _jit(_hamilton)
+_rotation_c = _jit(rotation_into)
+_starts_c = _jit(starts)
+_input_starts_c = _jit(input_starts)
+_trapezoid_c = _jit(trapezoid)
 
 
-@njit(cache=True)
+@_jit
 def _product(p, q, out):
     """out = p ⊗ q (kinematics.quaternion_product)."""
     out[0], out[1], out[2], out[3] = _hamilton_c(p[0], p[1], p[2], p[3], q[0], q[1], q[2], q[3])
 
 
-@njit(cache=True)
+@_jit
 def _cross(a, b, out):
     """out = a x b (dynamics.terms.cross)."""
     out[0] = a[1] * b[2] - a[2] * b[1]
@@ -146,7 +152,7 @@ def _cross(a, b, out):
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
+@_jit
 def _matvec(M, x, out):
     for i in range(3):
         s = 0.0
@@ -156,7 +162,7 @@ def _matvec(M, x, out):
 
 
 # -- the reference --------------------------------------------------------------
-@njit(cache=True)
+@_jit
 def _reference(t, cm, qr, wr, wdr):
     """(q_r, omega_r, omegadot_r) at t (AttitudeController.reference)."""
     if not cm.slew:
@@ -179,7 +185,7 @@ def _reference(t, cm, qr, wr, wdr):
 
 
 # -- the attitude law -------------------------------------------------------------
-@njit(cache=True)
+@_jit
 def _feedback(q, omega, qr, wr, wdr, h, cm, cs, tau):
     """tau (3,) N m of attitude.QuaternionFeedback.torque (module docstring of
     attitude.py), the PID integral advanced by one period in cs."""
@@ -233,33 +239,33 @@ def _feedback(q, omega, qr, wr, wdr, h, cm, cs, tau):
 
 
 # -- steering ------------------------------------------------------------------------
-@njit(cache=True)
-def _axes(cm, gamma, s, t):
-    """s_j, t_j (K,3) at the gimbal angles (WheelCluster.axes_at)."""
-    for j in range(cm.K):
+@_jit
+def _axes(s0, t0, gamma, s, t):
+    """s_j, t_j (K,3) at the gimbal angles (WheelCluster.axes_at) from s0, t0 (K,3) at 0."""
+    for j in range(s0.shape[0]):
         c, sn = math.cos(gamma[j]), math.sin(gamma[j])
         for a in range(3):
-            s[j, a] = c * cm.s0[j, a] + sn * cm.t0[j, a]
-            t[j, a] = -sn * cm.s0[j, a] + c * cm.t0[j, a]
+            s[j, a] = c * s0[j, a] + sn * t0[j, a]
+            t[j, a] = -sn * s0[j, a] + c * t0[j, a]
 
 
-@njit(cache=True)
-def _jacobians(cm, s, t, Omega, w, D0, D, D1):
-    """D0, D, D1 (3,K) of steering._jacobians."""
-    for j in range(cm.K):
+@_jit
+def _jacobians(Iws, Ys, Yt, Yg, gimbal_axis, s, t, Omega, w, D0, D, D1):
+    """D0, D, D1 (3,K) of steering._jacobians (the wheels' inertias (K,) kg m^2 and gimbal axes (K,3))."""
+    for j in range(Iws.shape[0]):
         sw = s[j, 0] * w[0] + s[j, 1] * w[1] + s[j, 2] * w[2]
         tw = t[j, 0] * w[0] + t[j, 1] * w[1] + t[j, 2] * w[2]
-        dY = cm.Ys[j] - cm.Yt[j]
-        hj = cm.Iws[j] * Omega[j]
-        g = cm.g[j]
+        dY = Ys[j] - Yt[j]
+        hj = Iws[j] * Omega[j]
+        g = gimbal_axis[j]
         wg = (w[1] * g[2] - w[2] * g[1], w[2] * g[0] - w[0] * g[2], w[0] * g[1] - w[1] * g[0])
         for a in range(3):
-            D0[a, j] = cm.Iws[j] * s[j, a]
+            D0[a, j] = Iws[j] * s[j, a]
             D1[a, j] = hj * t[j, a]
-            D[a, j] = D1[a, j] + dY * (sw * t[j, a] + tw * s[j, a]) + cm.Yg[j] * wg[a]
+            D[a, j] = D1[a, j] + dY * (sw * t[j, a] + tw * s[j, a]) + Yg[j] * wg[a]
 
 
-@njit(cache=True)
+@_jit
 def _singularity(D1, cols, h):
     """steering.singularity_measure of the columns ``cols`` of D1."""
     if cols.shape[0] == 0 or not h > 0:
@@ -271,11 +277,17 @@ def _singularity(D1, cols, h):
             for j in cols:
                 x += (D1[a, j] / h) * (D1[b, j] / h)
             M[a, b] = x
+    return _det3_symmetric(M)
+
+
+@_jit
+def _det3_symmetric(M):
+    """det M of a symmetric 3x3 M by its cofactors (steering.singularity_measure)."""
     a, b, c, d, e, f = M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2]
     return a * (d * f - e * e) - b * (b * f - c * e) + c * (b * e - c * d)
 
 
-@njit(cache=True)
+@_jit
 def _solve3(M, b, x):
     """x = M^-1 b by the adjugate (steering._solve3); False when det M is 0 or not finite."""
     a, b_, c = M[0, 0], M[0, 1], M[0, 2]
@@ -294,7 +306,7 @@ def _solve3(M, b, x):
     return True
 
 
-@njit(cache=True)
+@_jit
 def _minimum_norm(Q, W, tau, out):
     """out = -W Q^T (Q W Q^T)^-1 tau (steering.weighted_minimum_norm, negated); False: singular."""
     n = Q.shape[1]
@@ -313,12 +325,17 @@ def _minimum_norm(Q, W, tau, out):
     return True
 
 
-@njit(cache=True)
-def _cmg_rates(cm, t, tau, A, h, gd_out):
-    """gd = -A^# tau of CMGSteering.inverse for the method cm.steering; False: singular."""
+@_jit
+def _cmg_rates(method, lambda0, mu, e0, dither_w, t, tau, A, h, gd_out):
+    """gd = -A^# tau of CMGSteering.inverse for the method (STEER_MP, _SR or
+    _WBH) with its lambda0, mu and dither (amplitude e0, frequency rad/s) at t s;
+    False: singular."""
     hn = h if h != 0.0 else 1.0
     n = A.shape[1]
-    An = A / hn
+    An = np.empty((3, n))
+    for a in range(3):
+        for j in range(n):
+            An[a, j] = A[a, j] / hn
     M = np.zeros((3, 3))
     for a in range(3):
         for b in range(3):
@@ -326,19 +343,19 @@ def _cmg_rates(cm, t, tau, A, h, gd_out):
             for j in range(n):
                 x += An[a, j] * An[b, j]
             M[a, b] = x
-    if cm.steering != STEER_MP:
-        det = np.linalg.det(M)
-        lam = cm.lambda0 * math.exp(-cm.mu * det)
-        if cm.steering == STEER_WBH:
-            e1 = cm.e0 * math.sin(cm.dither_w * t + 0.0)
-            e2 = cm.e0 * math.sin(cm.dither_w * t + np.pi / 2)
-            e3 = cm.e0 * math.sin(cm.dither_w * t + np.pi)
-            E = np.array([[1.0, e3, e2], [e3, 1.0, e1], [e2, e1, 1.0]])
-        else:
-            E = np.eye(3)
+    if method != STEER_MP:
+        lam = lambda0 * math.exp(-mu * _det3_symmetric(M))
+        # lam E, E the dither matrix (steering.dither_matrix; the identity unless WBH)
+        e1 = e2 = e3 = 0.0
+        if method == STEER_WBH:
+            e1 = e0 * math.sin(dither_w * t + 0.0)
+            e2 = e0 * math.sin(dither_w * t + np.pi / 2)
+            e3 = e0 * math.sin(dither_w * t + np.pi)
         for a in range(3):
-            for b in range(3):
-                M[a, b] = M[a, b] + lam * E[a, b]
+            M[a, a] = M[a, a] + lam
+        M[0, 1], M[1, 0] = M[0, 1] + lam * e3, M[1, 0] + lam * e3
+        M[0, 2], M[2, 0] = M[0, 2] + lam * e2, M[2, 0] + lam * e2
+        M[1, 2], M[2, 1] = M[1, 2] + lam * e1, M[2, 1] + lam * e1
     x = np.empty(3)
     if not _solve3(M, tau, x):
         return False
@@ -347,30 +364,32 @@ def _cmg_rates(cm, t, tau, A, h, gd_out):
     return True
 
 
-@njit(cache=True)
-def _delta_gradient(cm, gamma, Omega, h):
-    """steering.delta_gradient: d delta / d gamma_j for the gimbals (central differences, step 1e-6)."""
-    K, gi = cm.K, cm.gimbals
+@_jit
+def _delta_gradient(s0, t0, Iws, gi, gamma, Omega, h):
+    """steering.delta_gradient: d delta / d gamma_j for the gimbals gi (central
+    differences, step 1e-6); s0, t0 (K,3) the axes at 0, Iws (K,) kg m^2."""
+    K = s0.shape[0]
     out = np.zeros(gi.shape[0])
     s, t = np.empty((K, 3)), np.empty((K, 3))
     D1 = np.empty((3, K))
-    g = gamma.copy()
+    g = np.empty(K)
+    dd = np.empty(2)
     for k in range(gi.shape[0]):
         j = gi[k]
-        dd = np.empty(2)
         for r in range(2):
-            g[:] = gamma
+            for i in range(K):
+                g[i] = gamma[i]
             g[j] = gamma[j] + (1e-6 if r == 0 else -1e-6)
-            _axes(cm, g, s, t)
+            _axes(s0, t0, g, s, t)
             for i in range(K):
                 for a in range(3):
-                    D1[a, i] = (cm.Iws[i] * Omega[i]) * t[i, a]
+                    D1[a, i] = (Iws[i] * Omega[i]) * t[i, a]
             dd[r] = _singularity(D1, gi, h)
         out[k] = (dd[0] - dd[1]) / (2 * 1e-6)
     return out
 
 
-@njit(cache=True)
+@_jit
 def _scaled(v, weight, limit):
     """v (K,) scaled as a whole (its direction kept) so that max_j |weight_j v_j|
     <= limit, in place; whether it had to be."""
@@ -385,24 +404,34 @@ def _scaled(v, weight, limit):
     return True
 
 
-@njit(cache=True)
-def _limited(cm, Od, gd, Omega, sat):
-    """SteeringLaw.limited in place: the rates scaled as a whole, the limits that acted flagged in sat (3,)."""
-    K = cm.K
-    if K > 0 and cm.lim_gimbal_rate < np.inf and _scaled(gd, np.ones(K), cm.lim_gimbal_rate):
+@_jit
+def _limited(gimbal_rate, wheel_torque, wheel_speed, Iws, Od, gd, Omega, sat):
+    """SteeringLaw.limited in place for the limits gimbal_rate rad/s,
+    wheel_torque N m, wheel_speed rad/s (inf: none): the rates scaled as a
+    whole, the limits that acted flagged in sat (3,)."""
+    K = Iws.shape[0]
+    if K > 0 and gimbal_rate < np.inf and _scaled(gd, np.ones(K), gimbal_rate):
         sat[0] = 1.0
     # the spin motor torque is Iws (s . omegadot + Omegadot) ~ Iws Omegadot
-    if K > 0 and cm.lim_wheel_torque < np.inf and _scaled(Od, cm.Iws, cm.lim_wheel_torque):
+    if K > 0 and wheel_torque < np.inf and _scaled(Od, Iws, wheel_torque):
         sat[1] = 1.0
-    if K > 0 and cm.lim_wheel_speed < np.inf:
+    if K > 0 and wheel_speed < np.inf:
         # no acceleration that drives a wheel further past its speed limit
         for j in range(K):
-            if abs(Omega[j]) >= cm.lim_wheel_speed and np.sign(Od[j]) == np.sign(Omega[j]) and Od[j] != 0:
+            if abs(Omega[j]) >= wheel_speed and np.sign(Od[j]) == np.sign(Omega[j]) and Od[j] != 0:
                 Od[j] = 0.0
                 sat[2] = 1.0
 
 
-@njit(cache=True)
+@_jit
+def _columns(D, cols, out, first):
+    """out[:, first + k] = D[:, cols[k]] (loops: a slice copy costs numba more to compile)."""
+    for k in range(cols.shape[0]):
+        for a in range(3):
+            out[a, first + k] = D[a, cols[k]]
+
+
+@_jit
 def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
     """SteeringLaw.__call__: Od, gd (K,) for the torque tau; the delivered
     torque, the singularity measure and the saturations into rec; False: singular."""
@@ -417,7 +446,7 @@ def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
             cs[CS_H] = 0.0
     h = cs[CS_H]
     D0, D, D1 = np.empty((3, K)), np.empty((3, K)), np.empty((3, K))
-    _jacobians(cm, s, tt, Omega, omega, D0, D, D1)
+    _jacobians(cm.Iws, cm.Ys, cm.Yt, cm.Yg, cm.g, s, tt, Omega, omega, D0, D, D1)
     delta = _singularity(D1, gj, h)
     for j in range(K):
         Od[j] = 0.0
@@ -425,8 +454,7 @@ def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
     ns, ng = sj.shape[0], gj.shape[0]
     if cm.steering == STEER_RW:
         Q = np.empty((3, ns))
-        for k in range(ns):
-            Q[:, k] = D0[:, sj[k]]
+        _columns(D0, sj, Q, 0)
         x = np.empty(ns)
         if not _minimum_norm(Q, cm.rw_weights, tau, x):
             return False
@@ -436,11 +464,11 @@ def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
         Q = np.empty((3, ns + ng))
         W = np.empty(ns + ng)
         ws = cm.ws0 * math.exp(-cm.vmu * delta)
+        _columns(D0, sj, Q, 0)
+        _columns(D, gj, Q, ns)
         for k in range(ns):
-            Q[:, k] = D0[:, sj[k]]
             W[k] = ws
         for k in range(ng):
-            Q[:, ns + k] = D[:, gj[k]]
             W[ns + k] = cm.wg
         x = np.empty(ns + ng)
         if not _minimum_norm(Q, W, tau, x):
@@ -451,19 +479,27 @@ def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
             gd[gj[k]] = x[ns + k]
     else:
         A = np.empty((3, ng))
-        for k in range(ng):
-            A[:, k] = D[:, gj[k]]
+        _columns(D, gj, A, 0)
         x = np.empty(ng)
-        if not _cmg_rates(cm, t, tau, A, h, x):
+        if not _cmg_rates(cm.steering, cm.lambda0, cm.mu, cm.e0, cm.dither_w, t, tau, A, h, x):
             return False
         if cm.null_motion > 0 and ng > 3:
-            P = np.eye(ng) - np.linalg.pinv(A) @ A
-            grad = _delta_gradient(cm, gamma, Omega, h)
-            x = x + cm.null_motion * (P @ grad)
+            # + k (1 - A^+ A) grad delta (steering.null_projector; loops, not matmul: cheaper to compile)
+            Ap = np.linalg.pinv(A)
+            grad = _delta_gradient(cm.s0, cm.t0, cm.Iws, gj, gamma, Omega, h)
+            Ag = np.zeros(3)
+            for a in range(3):
+                for k in range(ng):
+                    Ag[a] += A[a, k] * grad[k]
+            for i in range(ng):
+                p = 0.0
+                for a in range(3):
+                    p += Ap[i, a] * Ag[a]
+                x[i] = x[i] + cm.null_motion * (grad[i] - p)
         for k in range(ng):
             gd[gj[k]] = x[k]
     sat = rec[REC_SATURATED:REC_SATURATED + 3]
-    _limited(cm, Od, gd, Omega, sat)
+    _limited(cm.lim_gimbal_rate, cm.lim_wheel_torque, cm.lim_wheel_speed, cm.Iws, Od, gd, Omega, sat)
     for a in range(3):
         x = 0.0
         for j in range(K):
@@ -477,7 +513,7 @@ def _steer(cm, cs, t, tau, gamma, Omega, omega, s, tt, Od, gd, rec):
 
 
 # -- one sample ------------------------------------------------------------------------
-@njit(cache=True)
+@_jit
 def control_sample(t, y, noise, cm, cs, u, rec):
     """The built-in controller at the sample time t s on the true state y:
     measure (closed_loop.Sensor: the noise row added), compute the command into
@@ -488,11 +524,11 @@ def control_sample(t, y, noise, cm, cs, u, rec):
     _, o_g, o_gd, o_O, _, _ = _starts_c(N, K)
     g0, s0, _, t0, _, nu = _input_starts_c(K, N)
     # the measurement
-    q = y[QUATERNION:QUATERNION + 4].copy()
-    nq = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    q, qt = np.empty(4), np.empty(4)           # measured, and true (for the record)
+    nq = math.sqrt(y[QUATERNION] ** 2 + y[QUATERNION + 1] ** 2 + y[QUATERNION + 2] ** 2 + y[QUATERNION + 3] ** 2)
     for i in range(4):
-        q[i] = q[i] / nq
-    qt = q.copy()                              # the true attitude, for the record
+        qt[i] = y[QUATERNION + i] / nq
+        q[i] = qt[i]
     if cm.noise_attitude:
         dq = np.empty(4)
         vv = 0.0
@@ -501,17 +537,20 @@ def control_sample(t, y, noise, cm, cs, u, rec):
             vv += dq[1 + i] * dq[1 + i]
         dq[0] = math.sqrt(max(0.0, 1.0 - vv))
         _product(qt, dq, q)
-    omega = y[OMEGA:OMEGA + 3] + noise[3:6]
-    gamma = y[o_g:o_g + K] + noise[6:6 + K]
-    gdot = y[o_gd:o_gd + K] + noise[6 + K:6 + 2 * K]
-    Omega = y[o_O:o_O + K] + noise[6 + 2 * K:6 + 3 * K]
+    omega, gamma, gdot, Omega = np.empty(3), np.empty(K), np.empty(K), np.empty(K)
+    for i in range(3):
+        omega[i] = y[OMEGA + i] + noise[3 + i]
+    for j in range(K):
+        gamma[j] = y[o_g + j] + noise[6 + j]
+        gdot[j] = y[o_gd + j] + noise[6 + K + j]
+        Omega[j] = y[o_O + j] + noise[6 + 2 * K + j]
     # the reference and the law
     qr, wr, wdr = np.empty(4), np.empty(3), np.empty(3)
     _reference(t, cm, qr, wr, wdr)
     s, tt = np.empty((K, 3)), np.empty((K, 3))
     h = np.zeros(3)
     if K:
-        _axes(cm, gamma, s, tt)
+        _axes(cm.s0, cm.t0, gamma, s, tt)
         for a in range(3):
             x, z = 0.0, 0.0
             for j in range(K):
