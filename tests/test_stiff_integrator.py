@@ -211,28 +211,39 @@ def test_stiff_agrees_with_dop853_on_the_driven_damped_vscmg_sample():
     assert d["angular_momentum"] < 1e-9 and d["linear_momentum"] < 1e-9 and d["energy"] < 1e-9, d
 
 
-def _energy_drift_from_states(model, traj):
-    """E − E0 − W over the run from the numpy reference energy (core.Dynamics.energy,
-    the full mass matrix) of the returned states: not the run's own diagnostics."""
+def _errors_from_states(model, traj):
+    """max |E − E0 − W|, max |P − P0|, max |H − H0| over the run from the numpy
+    reference (core.Dynamics.energy and .momentum, the full mass matrix) of the
+    returned states: not the run's own (compiled) diagnostics."""
     sc = scenario_from_text(PLATE.format(duration=1.0, rtol=1e-9)).fitted(model)
     dyn = make_dynamics(model, sc)
     lay = dyn.layout
-    E = []
+    E, P, H = [], [], []
     for n in range(len(traj.time)):
         y = lay.pack(position=traj.position[n], velocity=traj.velocity[n], quaternion=traj.quaternion[n],
                      omega=traj.omega[n], eps=traj.eps[n], eps_dot=traj.eps_dot[n], work=traj.work[n:n + 1])
         E.append(sum(dyn.energy(y)))
-    E = np.array(E)
-    return np.max(np.abs(E - E[0] - traj.work)) / np.max(np.maximum(E, np.abs(traj.work)))
+        p, h = dyn.momentum(y)
+        P.append(p)
+        H.append(h)
+    E, P, H = np.array(E), np.array(P), np.array(H)
+    return {"energy": np.max(np.abs(E - E[0] - traj.work)),
+            "linear_momentum": np.max(np.linalg.norm(P - P[0], axis=1)),
+            "angular_momentum": np.max(np.linalg.norm(H - H[0], axis=1))}
 
 
 @pytest.mark.parametrize("zeta, drive", [(0.0, ""), (0.02, DRIVE)], ids=["free", "driven-damped"])
-def test_stiff_run_reports_the_drift_its_states_have(zeta, drive):
+def test_stiff_run_reports_the_drifts_its_states_have(zeta, drive):
+    from fe2flex.simulation.diagnostics import conservation_checks
     model, traj = plate_run("stiff", 1e-9, zeta=zeta, drive=drive)
-    d = drifts(traj, model)
-    independent = _energy_drift_from_states(model, traj)
-    assert abs(d["energy"] - independent) <= 1e-3 * independent + 1e-15, (d, independent)
-    # and what it reaches at rtol 1e-9 (docs/theory.md §9: the drift follows rtol)
+    checks = {c.name: c for c in conservation_checks(traj, model, 1.0, 1.0)}
+    independent = _errors_from_states(model, traj)
+    for name, err in independent.items():
+        # the reported absolute error is the one the states have (the compiled
+        # diagnostics equal the numpy ones to 1e-12 of the scale: docs/theory.md §8.4)
+        assert abs(checks[name].absolute - err) <= 1e-3 * err + 1e-11 * checks[name].scale, (name, checks[name], err)
+    d = {k: c.drift for k, c in checks.items()}
+    # and what it reaches at rtol 1e-9 (docs/theory.md §9.4: the drift follows rtol)
     assert d["energy"] < 1e-8 and d["angular_momentum"] < 1e-8, d
     if zeta:     # the balance is not trivial: the loads and the damping did work
         assert np.max(np.abs(traj.work)) > 1e-3 * np.max(traj.energy)
