@@ -129,3 +129,36 @@ def test_kernels_compile_without_reference_counting_and_refuse_to_allocate():
     assert list(njit(cache=False)(allocates)(2)) == [0.0, 0.0]     # with the runtime: fine
     with pytest.raises(TypingError):
         njit(**options)(allocates)(2)
+
+
+def test_an_allocating_function_compiles_from_a_kernel_only_with_the_runtime_said_explicitly():
+    """numba compiles a callee that does not set _nrt with its first caller's
+    setting (fast/jit.py): an allocating function first compiled from a kernel
+    must be ``allocating`` (runtime on, explicitly), or it fails to compile;
+    and every compiled function of the simulation path says which it is."""
+    from numba import njit
+    from numba.core.errors import TypingError
+    from numba.core.registry import CPUDispatcher
+
+    import fe2flex.dynamics.fast as fast
+    from fe2flex.dynamics.fast import diagnostics, jit, kernel, linalg, rate, solve, terms
+    from fe2flex.simulation import compiled, compiled_inputs, dop853
+
+    def make(options):
+        @njit(**{**options, "cache": False})
+        def scratch_sum(n):
+            return np.ones(n).sum()
+
+        @njit(**{**jit.KERNEL_OPTIONS, "cache": False})
+        def caller(n):
+            return scratch_sum(n)
+        return caller
+
+    assert make(jit.ALLOCATING_OPTIONS)(3) == 3.0
+    with pytest.raises(TypingError):
+        make({})(3)
+    modules = (fast, diagnostics, jit, kernel, linalg, rate, solve, terms, compiled, compiled_inputs, dop853)
+    dispatchers = {id(f): f for mod in modules for f in vars(mod).values() if isinstance(f, CPUDispatcher)}
+    assert len(dispatchers) > 20
+    unsaid = [f.py_func.__qualname__ for f in dispatchers.values() if "_nrt" not in f.targetoptions]
+    assert not unsaid, unsaid

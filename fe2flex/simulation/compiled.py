@@ -166,7 +166,7 @@ class CompiledRun:
             raise SimulationError("the compiled loop needs the numba backend")
         self.model = kern.model
         self.K = kern.K
-        self.coupled = dyn.formulation == "coupled"
+        self.coupled = dop853.formulation_flag(dyn.formulation)
         self.enc = enc.arrays()
         self.nu = enc.size
         self.work = workspace(self.model)
@@ -321,6 +321,7 @@ def evaluate(coupled, model, nacc, enc, nu, t, y):
 
 
 def loop_arguments(dyn, enc) -> tuple:
-    """(coupled, model, nacc, enc arrays, nu): the leading arguments of evaluate."""
+    """(coupled, model, nacc, enc arrays, nu): the leading arguments of evaluate
+    (coupled: dop853.EXPLICIT or COUPLED)."""
     kernel, model, nacc = dyn.compiled_rhs()
-    return dyn.formulation == "coupled", model, nacc, enc.arrays(), enc.size
+    return dop853.formulation_flag(dyn.formulation), model, nacc, enc.arrays(), enc.size

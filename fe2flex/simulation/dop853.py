@@ -35,12 +35,11 @@ import math
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..dynamics.fast import coupled_kernel, explicit_kernel
 from ..dynamics.fast.diagnostics import DIAG_T, DIAG_V, energy_momentum
-from ..dynamics.fast.jit import kernel, state_starts
+from ..dynamics.fast.jit import allocating, kernel, state_starts
 from ..dynamics.fast.rate import rotation
 from ..dynamics.fast.terms import inertia_terms, modal_sums
 from ..dynamics.layout import EPS, OMEGA, QUATERNION
@@ -82,11 +81,24 @@ CT_SIZE = 6
 #: limit (K) and the spin limit (K), rad/s (inf: none)
 LIM_OMEGA, LIM_MODAL, LIM_ENERGY, LIM_WHEELS = range(4)
 
+#: the ``coupled`` argument of the functions below: which kernel, told by its type
+#: so that numba compiles only the one a run uses (a None-typed argument makes
+#: ``coupled is EXPLICIT`` a constant it prunes the other branch on; a bool
+#: value would compile both kernels into every loop: the coupled one, with
+#: LAPACK's LU, was a third of the first run's compile time)
+EXPLICIT, COUPLED = None, True
+
+
+def formulation_flag(formulation: str):
+    """EXPLICIT or COUPLED for a Dynamics' formulation ("explicit" or "coupled")."""
+    return COUPLED if formulation == "coupled" else EXPLICIT
+
+
 #: the buffers of one integration (n = state size)
 Buffers = namedtuple("Buffers", ("y", "K", "F", "y_new", "ytmp", "scale", "u", "acc", "diag"))
 
 
-@njit(cache=True)
+@allocating
 def buffers(y0, nu, nacc):
     """Buffers for an integration from y0 (copied) with nu inputs, nacc accelerations."""
     n = y0.shape[0]
@@ -102,10 +114,10 @@ def rhs(t, y, t_clamp, coupled, m, w, enc, hold, u, acc, out):
     input_vector(t if t < t_clamp else t_clamp, kind, start, count, params, prof, slot, weight, u)
     for i in range(u.shape[0]):
         u[i] += hold[i]
-    if coupled:
-        coupled_kernel(y, u, m, w, out, acc)
-    else:
+    if coupled is EXPLICIT:
         explicit_kernel(y, u, m, w, out, acc)
+    else:
+        coupled_kernel(y, u, m, w, out, acc)
 
 
 @kernel(error_model="numpy")
@@ -278,7 +290,7 @@ def advance(coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, budget):
     """Integrate on from the state in (st, b) through the segments of ``edges``
     (restarting at each inner edge) until the last edge, for at most ``budget``
     evaluations. Fills Y[k] with the state at times[k] for the samples passed
-    (st[ST_KOUT] is the next). coupled: which kernel; m, w: KernelModel and
+    (st[ST_KOUT] is the next). coupled: EXPLICIT or COUPLED; m, w: KernelModel and
     workspace; enc: EncodedInputs.arrays(); hold (nu,) constant inputs added to
     the profiles; ctl, lim: the control and limits arrays. Returns DONE, SLICE
     (call again), STEP_TOO_SMALL, NOT_FINITE, MAX_STEPS or BOUND (st[ST_WHICH])."""

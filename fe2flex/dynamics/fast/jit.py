@@ -12,11 +12,14 @@ this cannot be got wrong silently): scratch lives in the Workspace (terms.py),
 small vectors in scalars. The arrays a kernel sees are owned by its caller
 (Python, or a reference-counted numba function) for the whole call.
 
-A function that allocates (a workspace, the coupled route's LU) is an
-``njit(cache=True, _nrt=True)``, the runtime asked for in so many words (numba
-inherits an unset ``_nrt`` from the caller: under a kernel's ``_nrt=False`` it
-would refuse to compile); it may call kernels, and kernels may call it, as long
-as it returns no new array to them.
+A function that allocates (a workspace, the coupled route's LU) is decorated
+``allocating``: numba's runtime on, said explicitly. A kernel may call it as long
+as it returns no new array to the kernel, and only because the option is
+explicit: numba compiles a callee that does not set ``_nrt`` with its first
+caller's setting (CPUTargetOptions.finalize, ``inherit_if_not_set("nrt")``),
+so a plain njit allocating function first compiled from a kernel fails to
+compile, and one compiled first from Python works: which one happened would
+depend on the order of calls and on what numba's cache held.
 
 ``_nrt`` is a private numba option (numba's own tests and its CUDA target use
 it; it is not in the documented njit options): tested with numba 0.68.1, the
@@ -43,6 +46,17 @@ def kernel(fn=None, **options):
     """njit(**KERNEL_OPTIONS, **options): the decorator of every non-allocating
     kernel (module docstring)."""
     deco = njit(**KERNEL_OPTIONS, **options)
+    return deco if fn is None else deco(fn)
+
+
+#: the njit options of a function that allocates (module docstring)
+ALLOCATING_OPTIONS = dict(cache=True, _nrt=True)
+
+
+def allocating(fn=None, **options):
+    """njit(**ALLOCATING_OPTIONS, **options): a compiled function that allocates,
+    callable from kernels (module docstring)."""
+    deco = njit(**ALLOCATING_OPTIONS, **options)
     return deco if fn is None else deco(fn)
 
 

@@ -3,13 +3,12 @@ packed arrays and calls them (what Dynamics uses on the numba backend)."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ...errors import ScenarioError
 from ..inputs import input_starts
 from ..solution import ACC_EPS, acc_starts
 from .diagnostics import diagnostics_size, sample_diagnostics
-from .jit import kernel
+from .jit import allocating, kernel
 from .model import pack_model
 from .rate import state_rate
 from .solve import coupled_solve, explicit_solve
@@ -27,7 +26,7 @@ def explicit_kernel(y, u, m, w, ydot, acc):
     state_rate(y, u, m, acc, w.R, ydot)
 
 
-@njit(cache=True, _nrt=True)
+@allocating
 def coupled_kernel(y, u, m, w, ydot, acc):
     """As explicit_kernel, by the reference route of docs/theory.md §5 (it
     allocates: not a kernel of jit.py's kind)."""

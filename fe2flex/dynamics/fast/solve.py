@@ -10,10 +10,9 @@ its matrix and LAPACK's LU copies it.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ..solution import ACC_A, ACC_EPS, ACC_OMEGADOT, ACCEL, TORQUE
-from .jit import accel_starts, kernel
+from .jit import accel_starts, allocating, kernel
 from .linalg import inv3, mmt3_into, mv3_into
 
 
@@ -166,7 +165,7 @@ def _wheel_dof(Mb, r, row, iw, axis, inertia, mode, value, bias):
     return row
 
 
-@njit(cache=True, _nrt=True)
+@allocating
 def coupled_solve(m, w, u, acc):
     """As explicit_solve, by the reference route of docs/theory.md §5: the mass
     matrix over the free unknowns (a, omegadot, epsddot, torque-driven gammaddot

@@ -13,11 +13,10 @@ from __future__ import annotations
 from collections import namedtuple
 
 import numpy as np
-from numba import njit
 
 from ..layout import EPS, OMEGA
 from ..solution import NONE
-from .jit import kernel, state_starts
+from .jit import allocating, kernel, state_starts
 from .linalg import cross_into, set_symmetric
 
 #: scratch and results of one evaluation (shapes for N kept modes, K wheels):
@@ -31,7 +30,7 @@ Workspace = namedtuple("Workspace", ("Pe", "Pd", "Y", "s", "t", "JT", "Jd", "St"
                                      "bg", "bs", "XS", "XT", "R", "vec", "mat"))
 
 
-@njit(cache=True)
+@allocating
 def workspace(m):
     """A fresh Workspace for the KernelModel m."""
     N, K = m.N, m.K
