@@ -265,17 +265,27 @@ def _misses() -> int:
     return sum(sum(f.stats.cache_misses.values()) for f in (dop853.advance, _diagnose))
 
 
+#: the formulations (dop853.EXPLICIT, COUPLED) whose loop this process has loaded
+_WARM: set = set()
+
+
 def warm_up(dyn, enc, y0) -> tuple[float, bool]:
     """Load (or compile, the first time after install) the compiled loop and the
     diagnostics for these argument types with a run of no segment, so that a timed
-    run measures integration only. Returns (seconds it took, whether numba
-    compiled anything rather than loading it from its cache)."""
+    run measures integration only; once per formulation and process (a second
+    run in the same process would spend ~20 ms on a throwaway run). Returns
+    (seconds it took, whether numba compiled anything rather than loading it
+    from its cache)."""
+    flag = dop853.formulation_flag(dyn.formulation)
+    if flag in _WARM:
+        return 0.0, False
     t0 = _time.perf_counter()
     before = _misses()
     run = CompiledRun(dyn, enc, y0, 0.0, rtol=1e-6, atol=1e-9)
     run.advance(np.zeros(1), np.zeros(1), np.empty((1, len(y0))))
     Y = np.ascontiguousarray(np.asarray(y0, dtype=float)[None, :])
     trajectory_diagnostics(dyn, enc, np.zeros(1), Y)
+    _WARM.add(flag)
     return _time.perf_counter() - t0, _misses() > before
 
 
