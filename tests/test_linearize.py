@@ -361,3 +361,44 @@ def test_trim_finds_the_centrifugal_static_deflection_of_a_spinning_body():
     assert sys.is_equilibrium, sys.equilibrium_message()
     eps0 = w0 ** 2 * Gzz / 2 / (k - w0 ** 2 * Hzz)
     np.testing.assert_allclose(sys.point["eps"], [eps0], rtol=1e-12)
+
+
+CLOSED_LOOP = """
+[initial]
+wheel_speed = [300.0, 300.0, 300.0, 300.0]
+gimbal_angle = [0.1, -0.2, 0.3, 0.05]
+[controller]
+{controller}
+"""
+
+
+def test_about_a_closed_loop_scenario_linearises_the_plant_its_controller_commands():
+    """With a [controller] table the point's drive is what the controller
+    commands (closed_loop.command_scenario): the VSCMG law prescribes gimbal and
+    spin accelerations, so those are the inputs, each entering its own rate with
+    gain 1 (gammaddot = u, Omegadot = u) and its reaction on the body through the
+    torque the same acceleration column of the open-loop model's Jacobian gives;
+    law = 'none' with gimbal_command = 'torque' and spin_command = 'none' (a
+    Python controller's drive) leaves the gimbal motor torques as inputs and the
+    spins undriven (as the scenario drives them: torque)."""
+    from fe2flex.cli.demo import pyramid_wheels
+    model = FlexModel.rigid(400.0, np.diag([300.0, 250.0, 200.0])).with_wheels(pyramid_wheels())
+    sc = scenario_from_text(CLOSED_LOOP.format(controller='steering = "vscmg"'))
+    sys = linearize(model, OperatingPoint.from_scenario(model, sc))
+    assert sys.is_equilibrium
+    for axis, rate in (("gimbal", "gimbal_rate"), ("spin", "wheel_speed")):
+        for j in range(4):
+            col = sys.B[:, sys.index("input", f"{axis}_acceleration[{j}]")]
+            assert col[sys.index("state", f"{rate}[{j}]")] == 1.0
+    # the open loop with the same wheels prescribed by [[input]]s is the same plant
+    inputs = "".join(f'[[input]]\nwheel = {j}\naxis = "{a}"\nkind = "acceleration"\nvalue = 0.0\n'
+                     for a in ("gimbal", "spin") for j in range(4))
+    open_sys = linearize(model, OperatingPoint.from_scenario(model, scenario_from_text(
+        CLOSED_LOOP.split("[controller]")[0] + inputs)))
+    assert open_sys.input_names == sys.input_names
+    np.testing.assert_array_equal(open_sys.A, sys.A)
+    np.testing.assert_array_equal(open_sys.B, sys.B)
+    py = linearize(model, OperatingPoint.from_scenario(model, scenario_from_text(CLOSED_LOOP.format(
+        controller='law = "none"\ngimbal_command = "torque"\nspin_command = "none"'))))
+    assert [n for n in py.input_names if n.startswith(("gimbal", "spin"))] == \
+        [f"gimbal_torque[{j}]" for j in range(4)] + [f"spin_torque[{j}]" for j in range(4)]

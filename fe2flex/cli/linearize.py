@@ -2,7 +2,9 @@
 the linear state-space model about an operating point (schemas/linear.md).
 
 The point is rest (neither option), a scenario's [initial] state with its drive
-and inputs at t = 0 (--about), or a state file (--at: the keys of a scenario's
+and inputs at t = 0 (--about; with a [controller] table, the axes the controller
+commands driven as it commands them, e.g. the VSCMG law's gimbal and spin
+accelerations: the plant the controller sees), or a state file (--at: the keys of a scenario's
 [initial] table at the top level, e.g. ``omega = [0, 0, 0.1]`` and
 ``wheel_speed = [300, 300, 300, 300]``). The output's suffix picks the format:
 .h5/.hdf5 (HDF5), .mat (MATLAB).
@@ -91,7 +93,8 @@ def summary_dict(sys, output) -> dict:
 @click.argument("model_file", type=FILE)
 @output_option(help="LIN.h5 (HDF5) or LIN.mat (MATLAB)")
 @click.option("--about", "about", type=FILE, default=None,
-              help="scenario TOML: its [initial] state, drive and inputs at t = 0 are the point")
+              help="scenario TOML: its [initial] state, drive and inputs at t = 0 are the point "
+                   "(a [controller] table: the axes it commands, driven as it commands them)")
 @click.option("--at", "at", type=FILE, default=None,
               help="state TOML ([initial] keys at the top level) as the point; default: rest")
 @click.option("--hypotheses", type=click.Choice(["full", "rigid", "no-translation"]), default=None,

@@ -73,10 +73,13 @@ class OperatingPoint:
     @classmethod
     def from_scenario(cls, model, scenario) -> "OperatingPoint":
         """The scenario's [initial] state, its drive (which axes its inputs drive
-        by torque or acceleration) and its input values at t = 0."""
+        by torque or acceleration; with a [controller] table, the axes the
+        controller commands driven as it commands them: the plant it sees, its
+        command zero) and its input values at t = 0."""
+        from ..simulation.closed_loop import controlled_scenario
         from ..simulation.inputs import make_drive, make_loads
         from ..simulation.run import initial_state, make_dynamics
-        sc = scenario.fitted(model)
+        sc = controlled_scenario(model, scenario.fitted(model))
         hyp = sc.hypotheses
         if hyp not in LINEARIZABLE:
             raise ParameterError("hypotheses", f"{sc.source}: [simulation].hypotheses = {hyp!r}: "

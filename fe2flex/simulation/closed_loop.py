@@ -89,6 +89,25 @@ def command_scenario(sc, drive: Drive):
     return replace(sc, inputs=sc.inputs + tuple(extra))
 
 
+def controlled_scenario(model, sc):
+    """The fitted scenario ``sc`` as its [controller] table drives the model: the
+    axes the built-in controller steers (or, with law = 'none', the axes a Python
+    controller commands by gimbal_command / spin_command) given the constant-zero
+    inputs of command_scenario; ``sc`` itself without a [controller] table. The
+    plant a controller commands, for linearize --about (fe2flex.control)."""
+    if sc.controller is None:
+        return sc
+    cfg = controller_config(sc)
+    if cfg["law"] == "none":
+        drive = python_drive(model, cfg)
+    else:
+        try:
+            drive = AttitudeController(model, cfg, np.asarray(sc.initial["quaternion"], dtype=float)).drive
+        except ScenarioError as e:
+            raise ScenarioError(f"{sc.source}: {e}" if sc.source else str(e)) from None
+    return command_scenario(sc, drive)
+
+
 NOT_FINITE = "controller: a command is not finite"
 
 
