@@ -65,3 +65,18 @@ def test_an_output_the_os_refuses_is_refused_before_the_run(option, tmp_path, mo
     out = read_only_dir(tmp_path) / "out.file"
     assert_one_line_error(run("simulate", tmp_path / "m.h5", option, out, "-q"),
                           f"{out}: cannot write: Permission denied")
+
+
+def test_an_input_of_rigid_body_modes_only_is_refused_unless_a_rigid_model_is_asked_for():
+    # an F06 cut after its first (rigid) eigenvector gave a model with no modes, exit 0:
+    # the input itself has no flexible mode, which is no selection's doing
+    import numpy as np
+    from fe2flex.errors import ParameterError
+    from fe2flex.extraction.selection import select_modes
+    with pytest.raises(ParameterError) as e:
+        select_modes([1, 2, 3], np.zeros(3), np.ones(3, bool), source="run.f06")
+    assert e.value.parameter == "allow_rigid"
+    assert str(e.value) == ("allow_rigid: every mode of run.f06 (1-3) is a rigid-body mode: the model would "
+                            "have no modes; ask for a rigid model explicitly")
+    sel = select_modes([1, 2, 3], np.zeros(3), np.ones(3, bool), allow_rigid=True, source="run.f06")
+    assert sel.kept == [] and sel.warnings == ["the input has no flexible mode: the model is rigid (as asked)"]

@@ -107,6 +107,14 @@ def select_modes(numbers, frequency, rigid, modes=None, max_frequency: float | N
             raise ParameterError("modes", f"{modes!r} selects only rigid-body modes: the model would have "
                                           "no modes; ask for a rigid model explicitly (allow_rigid)")
         warnings.append("no flexible mode is left after the mode selection: the model is rigid (as asked)")
+    elif rigid.any() and not flexible.any():
+        # the input itself has no flexible mode (a run asked for too few modes, or a
+        # results file cut short after its rigid-body ones): a rigid model nobody asked for
+        if not allow_rigid:
+            raise ParameterError("allow_rigid", f"every mode of {source or 'the input'} ({ranges(numbers)}) is a "
+                                                "rigid-body mode: the model would have no modes; ask for a rigid "
+                                                "model explicitly")
+        warnings.append("the input has no flexible mode: the model is rigid (as asked)")
     index = np.flatnonzero(keep)
     dropped = [int(n) for n, k, r in zip(numbers, keep, rigid) if not k and not r]
     return Selection(index=index, kept=[int(n) for n in numbers[index]], dropped=dropped, warnings=warnings)
