@@ -58,3 +58,7 @@ def test_linearize_writes_a_point_named_in_utf8(tmp_path):
     with h5py.File(tmp_path / "lin.h5", "r") as f:
         names = [v.decode("utf-8") for v in f["/outputs/name"][()]]
     assert names[-3:] == ["tête_x", "tête_y", "tête_z"], names
+    # said, since GNU Octave 7's load() cannot convert UTF-8 strings (tried: it stops at /outputs)
+    assert "warning: --point tête: not ASCII" in r.stderr and "GNU Octave's load() stops" in r.stderr
+    r = run("linearize", tmp_path / "m.h5", "--point", f"tip={x},{y},{z}", "-o", tmp_path / "lin2.h5", "-q")
+    assert r.exit_code == 0 and "warning" not in r.stderr, r.stderr

@@ -18,7 +18,7 @@ import click
 
 from ..errors import Fe2flexError, ScenarioError
 from .options import (FILE, checked_model, emit_json, force_option, note, output_option, read_text, refuse_overwrite,
-                      say, summary_options)
+                      say, summary_options, warn)
 
 FORMATS = {".h5": "hdf5", ".hdf5": "hdf5", ".mat": "mat"}
 
@@ -132,6 +132,11 @@ def command(model_file, output, about, at, hypotheses, translation, points, moda
     if fmt == "hdf5":
         from ..h5.linear import write_linear
         write_linear(sys, output)
+        for name in named:
+            if not name.isascii():   # stored as UTF-8 (h5/strings.py), which Octave 7's load() cannot convert
+                warn(f"--point {name}: not ASCII, so {output}'s /outputs/name is UTF-8 text: h5py, h5dump and "
+                     f"MATLAB's h5read read it, GNU Octave's load() stops at that group; an ASCII name "
+                     f"loads everywhere")
     else:
         from ..control.matfile import write_mat
         write_mat(sys, output)
