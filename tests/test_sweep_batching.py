@@ -11,7 +11,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fe2flex.sweep.batching import HISTORY_BYTES, MAX_AUTO_BATCH, TASK_SECONDS, Batcher
+from fe2flex.sweep.batching import HISTORY_BYTES, MAX_AUTO_BATCH, TAIL_FRACTION, TASK_SECONDS, Batcher
 from fe2flex.sweep.runner import DONE, FAILED, RunResult
 
 
@@ -45,12 +45,17 @@ def test_an_automatic_task_holds_one_run_until_a_run_is_timed_then_about_task_se
     assert len(b.take(4)) == 1
 
 
-def test_near_the_end_a_task_takes_an_even_share_of_what_is_left_per_slot():
-    b = Batcher(np.arange(100))
+def test_near_the_end_a_task_takes_an_even_share_of_what_is_left_per_slot_down_to_a_quarter_second():
+    b = Batcher(np.arange(1000))
     b.take(4)
-    b.learn(results([1e-3]))                      # 1000 runs would make a second: 99 left, 4 slots
-    sizes = [len(b.take(4)) for _ in range(4)]
-    assert sizes[0] == math.ceil(99 / 4) and sizes == sorted(sizes, reverse=True)
+    b.learn(results([0.01]))                      # 100 runs make a second: 999 left, 4 slots
+    sizes = []
+    while (idx := b.take(4)) is not None:
+        sizes.append(len(idx))
+    floor = math.ceil(TAIL_FRACTION * TASK_SECONDS / 0.01)
+    assert sizes[:7] == [100] * 7 and sizes[7] == math.ceil((999 - 700) / 4)    # then an even share per slot
+    assert sizes == sorted(sizes, reverse=True) and sum(sizes) == 999
+    assert min(sizes[:-1]) == floor and sizes[-1] <= floor                       # no single-run tail
 
 
 def test_tiny_runs_stop_at_the_largest_automatic_task_and_histories_at_their_byte_budget():

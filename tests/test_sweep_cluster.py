@@ -1,11 +1,14 @@
 """Sweeps on a real Dask LocalCluster of two worker processes (one per core of
 CI's machine), shared by the tests of this module: results bit for bit those of
 a serial loop over the same samples, every run exactly once when a worker is
-killed mid-sweep, and a resumed sweep computing only the runs that were missing.
+killed mid-sweep, a resumed sweep running exactly the simulations that were
+missing (counted on the workers), closed-loop sweeps of gains and noise seeds.
 
 The cluster starts once (its workers load numba's kernels once each); the tests
-here take 10-30 s together on a loaded 2-core machine, the price of a real
-cluster and of a real killed worker's restart."""
+here take 40-80 s together on this 2-core machine under a load of 4-8 (each
+run is ~15 ms: most of it is the cluster's start, numba's kernels loading in each
+new worker process, and the CLI subprocesses' start), the price of a real
+cluster, a real killed worker's restart and a real Ctrl-C."""
 from __future__ import annotations
 
 import os

@@ -8,8 +8,8 @@ run per task, learns the runs' own wall time from the results (the median of
 what the workers timed, which a worker's first run, loading numba's kernels,
 does not move), and sizes each later task to last about TASK_SECONDS: the
 overhead is then a few per cent of the task whatever the run length. Near the
-end a task takes at most an even share of what is left per task slot, so the
-workers finish together; a task's histories stay under HISTORY_BYTES (its
+end a task takes at most an even share of what is left per task slot (but no
+less than a quarter of TASK_SECONDS), so the workers finish together; a task's histories stay under HISTORY_BYTES (its
 results are held whole on the worker and in flight).
 """
 from __future__ import annotations
@@ -22,6 +22,10 @@ from .runner import DONE
 
 #: s: the wall time an automatic task aims at (a 20 ms overhead is 2 % of it)
 TASK_SECONDS = 1.0
+#: the smallest task near the end, as a fraction of TASK_SECONDS (an even share of
+#: what is left halves at each task: without a floor the last tasks are single runs,
+#: each paying the whole overhead)
+TAIL_FRACTION = 0.25
 #: runs per task at most when the size is automatic (a batch is retried whole)
 MAX_AUTO_BATCH = 1024
 #: bytes of histories a task's results may hold at most
@@ -56,7 +60,7 @@ class Batcher:
         if not self.walls:
             return 1
         by_time = math.ceil(TASK_SECONDS / max(float(np.median(self.walls)), 1e-6))
-        share = math.ceil(self.left / max(1, slots))
+        share = max(math.ceil(self.left / max(1, slots)), math.ceil(by_time * TAIL_FRACTION))
         return max(1, min(by_time, share, self.cap))
 
     def take(self, slots: int) -> np.ndarray | None:
