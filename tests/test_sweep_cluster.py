@@ -6,7 +6,7 @@ missing (counted on the workers), closed-loop sweeps of gains and noise seeds.
 
 The cluster starts once (its workers load numba's kernels once each); the tests
 here take 40-80 s together on this 2-core machine under a load of 4-8 (each
-run is ~15 ms: most of it is the cluster's start, numba's kernels loading in each
+run is ~10 ms: most of it is the cluster's start, numba's kernels loading in each
 new worker process, and the CLI subprocesses' start), the price of a real
 cluster, a real killed worker's restart and a real Ctrl-C."""
 from __future__ import annotations
@@ -30,7 +30,7 @@ from fe2flex.simulation.run import simulate
 from fe2flex.simulation.scenario import scenario_from_text
 from fe2flex.sweep.runner import Payload, report_scalar, run_one
 from fe2flex.sweep.spec import load_plan
-from sweep_fixtures import CLOSED_LOOP, DISPERSIONS, ROOT, write_spec
+from sweep_fixtures import CLOSED_LOOP, DISPERSIONS, OPEN_LOOP, ROOT, write_spec
 
 HISTORIES = '[output]\nhistories = ["omega", "eps"]\nhistory_step = 0.04\n'
 
@@ -44,9 +44,15 @@ def client():
     cluster.close()
 
 
+#: 1 s runs (~10 ms each here): a 200-run sweep lasts long enough to be interrupted mid-way
+#: from outside (the CLI subprocess) on an idle machine
+LONGER = OPEN_LOOP.replace("duration = 0.2\n", "duration = 1.0\n")
+
+
 @pytest.fixture(scope="module")
 def plan(tmp_path_factory):
-    return load_plan(write_spec(tmp_path_factory.mktemp("sweep"), DISPERSIONS, extra=HISTORIES))
+    assert LONGER != OPEN_LOOP
+    return load_plan(write_spec(tmp_path_factory.mktemp("sweep"), DISPERSIONS, scenario=LONGER, extra=HISTORIES))
 
 
 @pytest.fixture(scope="module")
@@ -168,7 +174,7 @@ def test_an_interrupted_or_killed_client_leaves_a_file_the_same_command_complete
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     done, deadline = 0, time.monotonic() + 180
     while done < 30 and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.2)
+        time.sleep(0.05)
         if out.exists():
             try:
                 with h5py.File(out, "r", locking=False) as f:
