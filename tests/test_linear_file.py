@@ -7,9 +7,11 @@ import h5py
 import numpy as np
 import pytest
 from scipy.io import loadmat
+from scipy.linalg import expm
 
 from fe2flex.control import OperatingPoint, linearize
 from fe2flex.control.matfile import write_mat
+from fe2flex.control.statespace import pole_resolution
 from fe2flex.formats.schema import schema_text
 from fe2flex.h5.linear import linear_spec, read_linear, write_linear
 
@@ -169,3 +171,52 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(model_file, tmp_path, args
 
 def test_cli_refuses_a_missing_model(tmp_path):
     assert_one_line_error(run("linearize", tmp_path / "none.h5", "-o", tmp_path / "l.h5"), "none.h5", "no such file")
+
+
+def _octave_with_control():
+    """octave-cli, when it and its control package are installed (None otherwise)."""
+    import shutil
+    import subprocess
+    exe = shutil.which("octave-cli")
+    if exe is None:
+        return None
+    done = subprocess.run([exe, "--no-gui", "--norc", "--quiet", "--eval", "pkg load control"], capture_output=True,
+                          timeout=120)
+    return exe if done.returncode == 0 else None
+
+
+OCTAVE_CONTROL = _octave_with_control()
+
+
+@pytest.mark.skipif(OCTAVE_CONTROL is None, reason="GNU Octave with its control package is not installed: "
+                    "apt-get install octave octave-control (CI installs them)")
+def test_mat_file_is_an_ss_system_with_its_names_in_octaves_control_package(model, tmp_path):
+    """The issue's use as written: `load LIN.mat; sys = ss(A, B, C, D, 'StateName',
+    StateName, 'InputName', InputName, 'OutputName', OutputName)` in GNU Octave's
+    control package (MATLAB's Control System Toolbox API): the names come
+    through, and its poles and its 1 s step response (c2d, zero-order hold) are
+    numpy's (eigenvalues of A; the expm of the augmented matrix)."""
+    import subprocess
+    sys = linearize(model, spinning(model), points={"corner": 2})
+    write_mat(sys, tmp_path / "l.mat")
+    script = ("load l.mat; pkg load control; "
+              "sys = ss(A, B, C, D, 'StateName', StateName, 'InputName', InputName, 'OutputName', OutputName); "
+              "printf('%s|%s|%s\\n', sys.stname{end}, sys.inname{1}, sys.outname{end}); "
+              "p = sort(abs(pole(sys))); printf('%.17g\\n', p); "
+              "sd = c2d(sys, 1.0, 'zoh'); printf('%.17g\\n', sd.c * sd.b(:, 1) + sd.d(:, 1));")
+    done = subprocess.run([OCTAVE_CONTROL, "--no-gui", "--norc", "--quiet", "--eval", script], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.split()
+    assert lines[0] == f"{sys.state_names[-1]}|{sys.input_names[0]}|{sys.output_names[-1]}"
+    got = np.array([float(v) for v in lines[1:1 + sys.nx]])
+    # to the resolution poles are told apart by (a defective pair at the origin spreads by ~sqrt(eps))
+    np.testing.assert_allclose(got, np.sort(np.abs(sys.poles())), rtol=0, atol=pole_resolution(sys.A))
+    # x(1) = Phi x(0) + Gamma u for a unit step on input 0 from x = 0: y(1) = C Gamma + D
+    n = sys.nx
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n] = sys.A, sys.B[:, 0]
+    gamma = expm(M)[:n, n]
+    want = sys.C @ gamma + sys.D[:, 0]
+    np.testing.assert_allclose(np.array([float(v) for v in lines[1 + n:]]), want, rtol=1e-8,
+                               atol=1e-10 * max(1.0, np.abs(want).max()))
