@@ -80,3 +80,12 @@ def test_an_input_of_rigid_body_modes_only_is_refused_unless_a_rigid_model_is_as
                             "have no modes; ask for a rigid model explicitly")
     sel = select_modes([1, 2, 3], np.zeros(3), np.ones(3, bool), allow_rigid=True, source="run.f06")
     assert sel.kept == [] and sel.warnings == ["the input has no flexible mode: the model is rigid (as asked)"]
+
+
+def test_inspect_shows_a_model_validate_rejects_and_warns_that_it_does(invalid_model):
+    # its figures are printed (inspect is how one looks at a broken file) but said to be of an unsound model
+    r = run("inspect", invalid_model)
+    assert r.exit_code == 0 and r.stdout.startswith("source: ")
+    (line,) = r.stderr.splitlines()
+    assert line.startswith(f"warning: {invalid_model}: /modes/modal_stiffness: k not positive semidefinite")
+    assert line.endswith(") (fails `fe2flex validate`)")

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import click
 
-from .options import FILE, emit_json, json_option, say
+from .options import FILE, emit_json, json_option, say, warn
 
 
 @click.command("inspect")
@@ -14,8 +14,11 @@ from .options import FILE, emit_json, json_option, say
 def command(model_file: Path, as_json: bool):
     """Show a model's mass properties, modes (effective masses) and wheels."""
     from .. import load
+    from ..h5.validate import validate_file
     from ..summary import format_summary, model_summary
     model = load(model_file)
+    for problem in validate_file(model_file):   # the figures below are of a model that is not sound
+        warn(f"{model_file}: {problem} (fails `fe2flex validate`)")
     if as_json:
         emit_json(model_summary(model))
     else:
