@@ -88,7 +88,9 @@ def test_set_names_reach_a_gmsh_file_as_typed(tmp_path):
     r = run("extract", upper / "bus.msh", *[a.upper() if "=" in a else a for a in args],
             "--density", "BOOM=2700", "-o", tmp_path / "u.h5")
     assert r.exit_code == 0, r.stderr
-    assert fe2flex.load(tmp_path / "l.h5").mass == fe2flex.load(tmp_path / "u.h5").mass
+    # the same sets got the same densities: the same mass, to the round-off of the
+    # threads' summation order (the workers take chunks as they come free)
+    assert fe2flex.load(tmp_path / "l.h5").mass == pytest.approx(fe2flex.load(tmp_path / "u.h5").mass, rel=1e-14)
     assert_one_line_error(run("extract", tmp_path / "lower.msh", *args, "--density", "BOOM=2700",
                               "-o", tmp_path / "x.h5"),
                           "--density: no element set named 'BOOM' in", "'boom'")
