@@ -78,6 +78,17 @@ def test_negative_stiffness_stops_when_the_modal_displacement_exceeds_the_radius
         simulate(model, sc)
 
 
+@pytest.mark.parametrize("omega", [1e300, 1e5])
+def test_an_initial_rate_beyond_the_limit_is_refused_before_the_first_step(omega):
+    # 1e300 rad/s: its square overflows, every step was rejected and, at t = 0, none
+    # was ever too small against the spacing of t: the run went on until max_steps
+    # (QA: over 100 s on the bus); 1e5 rad/s is finite but beyond the tip-speed limit
+    model = vscmg_model()
+    sc = scenario_from_text(f"[simulation]\nduration = 10\nmax_steps = 100000\n[initial]\nomega = [{omega}, 0, 0]\n")
+    with pytest.raises(SimulationError, match=r"the state at t = 0 s is already beyond a limit: \|omega\| = "):
+        simulate(model, sc)
+
+
 def test_max_steps_bounds_the_cost_of_a_run():
     model = vscmg_model()
     sc = scenario_from_text("[simulation]\nduration = 100\nmax_steps = 50\n[initial]\nomega = [0.1, 0.2, 0.3]\n")

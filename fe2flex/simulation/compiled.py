@@ -219,6 +219,13 @@ class CompiledRun:
         times[k]; progress(Progress) after each slice. Raises SimulationError
         when the run fails or crosses a limit."""
         st = self.st
+        # a state already beyond a limit (e.g. [initial] omega = 1e300: its square
+        # overflows, every step is rejected and, at t = 0, no step is ever too small
+        # against the spacing of t) is refused before the loop, not after hours of it
+        if dop853._bound_crossed(self.buf.y, self.model, self.lim, st):
+            which, value = int(st[dop853.ST_WHICH]), float(st[dop853.ST_VALUE])
+            what = self.limits.message(which, value, self.K) if self.limits is not None else "a limit"
+            raise SimulationError(f"the state at t = {self.t:.6g} s is already beyond a limit: {what}")
         edges = np.ascontiguousarray(edges, dtype=float)
         times = np.ascontiguousarray(times, dtype=float)
         st[dop853.ST_SEG] = 0.0
