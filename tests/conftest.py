@@ -1,7 +1,17 @@
 """Fixtures shared by several test files."""
+import signal
+
 import pytest
 
 from cli_helpers import run
+
+# A shell without job control starts a background command (`.ci/run &`, nohup) with
+# SIGINT ignored, Python then installs no handler, and the children inherit the
+# ignoring: the interrupt tests would send SIGINT into nothing and fail (seen in a
+# fresh-clone run). Ctrl-C is what they test, so the suite starts from Python's own
+# handler, which its subprocesses see as the default (an exec resets a handled signal).
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session")
