@@ -137,11 +137,5 @@ def refuse_overwrite(inputs: dict, outputs: dict, in_place: dict | None = None) 
 
 def read_text(path: Path, what: str) -> str:
     """The text of ``path``; a missing or unreadable file is a one-line error."""
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise Fe2flexError(f"{path}: no such {what}") from None
-    except IsADirectoryError:
-        raise Fe2flexError(f"{path}: is a directory, expected a {what}") from None
-    except UnicodeDecodeError:
-        raise Fe2flexError(f"{path}: not a text file (expected a {what})") from None
+    from ..formats.key_table import read_text as read
+    return read(path, what, Fe2flexError)

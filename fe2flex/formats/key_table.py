@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from pathlib import Path
 from typing import Iterable
 
 import numpy as np
@@ -31,6 +32,23 @@ def key_at(table: str, key: str) -> str:
     if not table:
         return key
     return f"{table} .{key}" if table[-1].isdigit() else f"{table}.{key}"
+
+
+def read_text(path, what: str, error: type = SpecError) -> str:
+    """The UTF-8 text of the file ``path``; a missing, unreadable or non-text file
+    is one ``error`` naming the file and ``what`` it should be ("scenario file",
+    "sweep spec", "build spec (TOML)")."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise error(f"{p}: no such {what}") from None
+    except IsADirectoryError:
+        raise error(f"{p}: is a directory, expected a {what}") from None
+    except PermissionError as e:
+        raise error(f"{p}: cannot read the {what} ({e.strerror})") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{p}: not UTF-8 text ({e.reason} at byte {e.start}), expected a {what}") from None
 
 
 def parse_toml(text: str, name: str, error: type = SpecError) -> dict:

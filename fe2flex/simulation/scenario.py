@@ -398,13 +398,7 @@ def parse_scenario(data: dict, source: str = "") -> Scenario:
 def load_scenario(path) -> Scenario:
     """Read and check a scenario TOML file (not yet against a model: see Scenario.fitted)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{p}: no such scenario file") from None
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{p}: not UTF-8 text ({e.reason} at byte {e.start})") from None
-    return scenario_from_text(text, source=str(p))
+    return scenario_from_text(key_table.read_text(p, "scenario file", ScenarioError), source=str(p))
 
 
 def scenario_from_text(text: str, source: str = "<string>") -> Scenario:

@@ -376,10 +376,5 @@ def sample_case(plan: Plan, k: int):
 def load_plan(path) -> Plan:
     """The Plan of the spec file at ``path``."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SpecError(f"{p}: no such sweep spec") from None
-    except (IsADirectoryError, UnicodeDecodeError):
-        raise SpecError(f"{p}: not a sweep spec (TOML text)") from None
+    text = key_table.read_text(p, "sweep spec (TOML)", SpecError)
     return make_plan(parse_spec(text, source=str(p), folder=p.resolve().parent))
