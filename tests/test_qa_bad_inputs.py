@@ -31,17 +31,22 @@ def invalid_model(tmp_path):
     return path
 
 
-@pytest.mark.parametrize("command, out", [("linearize", "lin.h5"), ("export", "e42")])
-def test_a_model_validate_rejects_is_refused_by_linearize_and_export_unless_forced(command, out, invalid_model,
-                                                                                   tmp_path):
-    # as simulate does: a linear model or a 42 flex file of it would not mean anything
+@pytest.mark.parametrize("command, out", [("linearize", "lin.h5"), ("export", "e42"), ("mount-wheels", "w.h5")])
+def test_a_model_validate_rejects_is_refused_by_linearize_export_and_mount_wheels_unless_forced(
+        command, out, invalid_model, tmp_path):
+    # as simulate does: a linear model, a 42 flex file of it or the model with wheels
+    # (which validate rejects in turn) would not mean anything
+    from pathlib import Path
     target = tmp_path / out
     if command == "export":
         target.mkdir()
         args = ("export", invalid_model, "--to", "42", "-o", target)
+    elif command == "mount-wheels":
+        wheels = Path(__file__).resolve().parents[1] / "sample_meshes" / "wheels" / "vscmg_pyramid.toml"
+        args = ("mount-wheels", invalid_model, wheels, "-o", target)
     else:
         args = ("linearize", invalid_model, "-o", target)
-    verb = {"linearize": "linearise", "export": "export"}[command]
+    verb = {"linearize": "linearise", "export": "export", "mount-wheels": "mount wheels on"}[command]
     assert_one_line_error(run(*args), f"{invalid_model}: fails `fe2flex validate`: /modes/modal_stiffness: k not "
                                       f"positive semidefinite", f"give --force to {verb} it anyway")
     assert not target.exists() or list(target.iterdir()) == []

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import click
 
-from .options import FILE, emit_json, output_option, read_text, refuse_overwrite, same_file, say, summary_options
+from .options import (FILE, checked_model, emit_json, force_option, output_option, read_text, refuse_overwrite,
+                      same_file, say, summary_options)
 
 
 @click.command("mount-wheels")
@@ -18,13 +19,13 @@ from .options import FILE, emit_json, output_option, read_text, refuse_overwrite
                    "by default their masses are added as points at their positions")
 @click.option("--replace", "replace_wheels", is_flag=True,
               help="replace wheels the model already has (and allow -o MODEL_FILE: rewrite it in place)")
+@force_option("mount wheels on")
 @summary_options
 def command(model_file: Path, wheels_file: Path, output: Path, masses_included: bool,
-            replace_wheels: bool, quiet: bool, as_json: bool):
+            replace_wheels: bool, force: bool, quiet: bool, as_json: bool):
     """Mount the [[wheel]] tables of WHEELS_FILE (keys as in a build spec) on MODEL_FILE.
 
     Positions and axes are in the model's body frame (about its O: see `inspect`)."""
-    from .. import load
     from ..errors import Fe2flexError, SpecError
     from ..formats.build_spec import wheels_from_spec
     from ..summary import format_summary, model_summary
@@ -32,7 +33,8 @@ def command(model_file: Path, wheels_file: Path, output: Path, masses_included: 
         raise Fe2flexError(f"-o {output}: is MODEL_FILE; give --replace to rewrite it in place")
     refuse_overwrite({"MODEL_FILE": model_file, "WHEELS_FILE": wheels_file}, {"-o": output},
                      in_place={"-o": "MODEL_FILE"})
-    model = load(model_file)
+    # a model `validate` rejects gives a model with wheels that it rejects too
+    model = checked_model(model_file, force, "mount wheels on")
     wheels = wheels_from_spec(read_text(wheels_file, "wheel file (TOML)"), name=str(wheels_file))
     if model.n_wheels and not replace_wheels:
         raise SpecError(f"{model_file}: already has {model.n_wheels} wheels; give --replace to replace them")
