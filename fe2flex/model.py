@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import ModelError
+from .errors import ModelError, ParameterError
 
 #: the wheel-assembly kinds (docs/theory.md §1.3): reaction wheel, control moment
 #: gyroscope, variable-speed CMG; every other list of them is this one
@@ -172,6 +172,22 @@ class SurfaceMesh:
         if len(self.points) == 0:
             return 0.0
         return float(np.max(np.ptp(self.points, axis=0)))
+
+    def nearest(self, location, parameter: str) -> tuple[int, float]:
+        """(index, distance m) of the surface point nearest ``location`` (3,) m, body
+        axes about O; ParameterError(``parameter``) when that point is further from
+        it than the surface's whole size (characteristic_length): a point inside a
+        solid body may be half its size from every face, but one further than that
+        is in other units (mm for m) or other axes than the model's."""
+        x = np.asarray(location, dtype=float)
+        d = np.linalg.norm(self.points - x, axis=1)
+        i = int(np.argmin(d))
+        size = self.characteristic_length
+        if d[i] > size:
+            raise ParameterError(parameter, f"the surface point nearest {np.round(x, 6).tolist()} m is {d[i]:.3g} m "
+                                            f"from it, more than the surface's whole size ({size:.3g} m): give "
+                                            f"coordinates in metres, body axes about O (see `fe2flex inspect`)")
+        return i, float(d[i])
 
 
 @dataclass(frozen=True)

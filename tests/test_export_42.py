@@ -218,6 +218,7 @@ def test_export_command_writes_the_three_files_and_names_the_step(cloud_case, tm
 @pytest.mark.parametrize("args, message", [
     (["--node", "99"], "--node: surface point 99 out of range (the surface has 25 points, 0-based)"),
     (["--node-at", "1,2"], "--node-at: '1,2' is not X,Y,Z in metres"),
+    (["--node-at", "2000,0,0"], "--node-at: the surface point nearest [2000.0, 0.0, 0.0] m is"),
     (["--name", "x" * 40], "longer than the 39 characters 42 reads"),
 ])
 def test_bad_export_options_are_one_line_and_write_nothing(cloud_case, tmp_path, args, message):

@@ -157,6 +157,9 @@ def test_cli_about_a_scenario_takes_its_state_drive_and_inputs(model, model_file
     (("--at", "{tmp}/missing.toml", "-o", "{tmp}/l.h5"), ("missing.toml", "no such state file")),
     (("--at", "{tmp}/bad.toml", "-o", "{tmp}/l.h5"), ("bad.toml", "omega: length 2, expected 3")),
     (("--point", "tip=1,2", "-o", "{tmp}/l.h5"), ("--point", "NAME=X,Y,Z")),
+    # millimetres for metres: no surface point within the surface's own size of it
+    (("--point", "tip=1500,0,0", "-o", "{tmp}/l.h5"), ("--point tip: the surface point nearest [1500.0, 0.0, 0.0] m",
+                                                      "more than the surface's whole size")),
     (("-o", "{model}",), ("is an input (MODEL_FILE)",)),
 ])
 def test_cli_bad_input_is_one_line_and_writes_nothing(model_file, tmp_path, args, fragments):

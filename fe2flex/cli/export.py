@@ -52,3 +52,6 @@ def command(model_file: Path, target: str, out_dir: Path, name: str | None, node
     if b.n_modes and not quiet:
         click.echo(f"42 needs DTSIM <= {b.max_step:.6g} s for these {b.n_modes} modes "
                    f"(42 suggests < {b.suggested_step:.6g} s)")
+
+
+command.api_flags = {"near": "--node-at"}

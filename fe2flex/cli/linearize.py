@@ -54,11 +54,10 @@ def parse_points(model, items) -> tuple[dict, list[str]]:
             raise Fe2flexError(f"--point: {item!r} is not NAME=X,Y,Z (metres, body axes)")
         if model.surface is None:
             raise Fe2flexError(f"--point {name}: the model has no surface mesh (extract without --no-surface)")
-        d = np.linalg.norm(model.surface.points - p, axis=1)
-        i = int(np.argmin(d))
+        i, d = model.surface.nearest(p, f"--point {name}")
         points[name] = i
         notes.append(f"point {name}: surface point {i} at {np.round(model.surface.points[i], 6).tolist()} m "
-                     f"({d[i]:.3g} m from the coordinates given)")
+                     f"({d:.3g} m from the coordinates given)")
     return points, notes
 
 

@@ -125,10 +125,8 @@ def node_shapes(model: FlexModel, points=(), near=()) -> list[Node42]:
             raise ParameterError("nodes", f"surface point {p} out of range (the surface has {ns} points, 0-based)")
         chosen.append((int(p), f"surface point {int(p)}"))
     for x in near:
-        x = np.asarray(x, dtype=float)
-        dist = np.linalg.norm(surf.points - x, axis=1)
-        j = int(np.argmin(dist))
-        chosen.append((j, f"surface point {j}, {dist[j]:.3g} m from the asked point"))
+        j, dist = surf.nearest(x, "near")
+        chosen.append((j, f"surface point {j}, {dist:.3g} m from the asked point"))
     N = model.n_modes
     return [Node42(comment, surf.points[j].copy(), np.ascontiguousarray(surf.mode_shapes[:, j, :].T),
                    np.zeros((3, N))) for j, comment in chosen]
