@@ -142,7 +142,7 @@ def test_an_allocating_function_compiles_from_a_kernel_only_with_the_runtime_sai
 
     import fe2flex.dynamics.fast as fast
     from fe2flex.dynamics.fast import diagnostics, jit, kernel, linalg, rate, solve, terms
-    from fe2flex.simulation import compiled, compiled_inputs, dop853
+    from fe2flex.simulation import compiled, compiled_inputs, dop853, lawson, step_loop
 
     def make(options):
         @njit(**{**options, "cache": False})
@@ -157,7 +157,8 @@ def test_an_allocating_function_compiles_from_a_kernel_only_with_the_runtime_sai
     assert make(jit.ALLOCATING_OPTIONS)(3) == 3.0
     with pytest.raises(TypingError):
         make({})(3)
-    modules = (fast, diagnostics, jit, kernel, linalg, rate, solve, terms, compiled, compiled_inputs, dop853)
+    modules = (fast, diagnostics, jit, kernel, linalg, rate, solve, terms, compiled, compiled_inputs, dop853, lawson,
+               step_loop)
     dispatchers = {id(f): f for mod in modules for f in vars(mod).values() if isinstance(f, CPUDispatcher)}
     assert len(dispatchers) > 20
     unsaid = [f.py_func.__qualname__ for f in dispatchers.values() if "_nrt" not in f.targetoptions]

@@ -151,10 +151,12 @@ def test_external_torque_makes_the_momentum_checks_not_apply(model_file, tmp_pat
     assert checks["energy"]["applies"] is True and checks["energy"]["passed"] is True
 
 
-@pytest.mark.parametrize("integrator", ["DOP853", "scipy-DOP853"])
-def test_a_run_that_blows_up_is_one_line_on_either_integrator(integrator, tmp_path):
+@pytest.mark.parametrize("integrator, says", [("DOP853", "non-finite trial steps at t = 0 s"),
+                                               ("scipy-DOP853", "integration failed at t = 0 s")])
+def test_a_run_that_blows_up_is_one_line_on_either_integrator(integrator, says, tmp_path):
     # a torque of 1e305 N m overflows the state within the first step: the run
-    # fails, and says so in one line (no numpy warnings, no traceback), exit 1
+    # fails, and says so in one line (no numpy warnings, no traceback), exit 1;
+    # the compiled loop says that every trial step overflowed (step_loop.py)
     from pathlib import Path
     model = tmp_path / "p.h5"
     pyramid = Path(__file__).resolve().parents[1] / "sample_meshes" / "vscmg_pyramid.toml"
@@ -163,7 +165,7 @@ def test_a_run_that_blows_up_is_one_line_on_either_integrator(integrator, tmp_pa
     sc.write_text(f'[simulation]\nduration = 10\nintegrator = "{integrator}"\n'
                   '[[input]]\nload = "torque"\ndirection = [1.0, 0.0, 0.0]\nvalue = 1e305\n')
     states = tmp_path / "s.h5"
-    assert_one_line_error(run("simulate", model, "-s", sc, "--states", states), "integration failed at t = 0 s")
+    assert_one_line_error(run("simulate", model, "-s", sc, "--states", states), says)
     assert not states.exists()
 
 

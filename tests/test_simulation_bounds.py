@@ -4,6 +4,7 @@ within a slice; the progress callback sees the run; a segment with held inputs
 integrated from Python is the same run as the equivalent input profile."""
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -21,6 +22,7 @@ from fe2flex.errors import Interrupted, SimulationError
 from fe2flex.simulation.compiled import TIP_SPEED_LIMIT, CompiledRun, Limits
 from fe2flex.simulation.inputs import encode_inputs
 from fe2flex.simulation.run import initial_state, make_dynamics, simulate
+from fe2flex.simulation.stiff import StiffRun
 from fe2flex.simulation.scenario import scenario_from_text
 
 from cli_helpers import assert_one_line_error, run
@@ -78,15 +80,84 @@ def test_negative_stiffness_stops_when_the_modal_displacement_exceeds_the_radius
         simulate(model, sc)
 
 
+@pytest.mark.parametrize("integrator", ["DOP853", "stiff"])
 @pytest.mark.parametrize("omega", [1e300, 1e5])
-def test_an_initial_rate_beyond_the_limit_is_refused_before_the_first_step(omega):
+def test_an_initial_rate_beyond_the_limit_is_refused_before_the_first_step_with_its_value(omega, integrator):
     # 1e300 rad/s: its square overflows, every step was rejected and, at t = 0, none
     # was ever too small against the spacing of t: the run went on until max_steps
-    # (QA: over 100 s on the bus); 1e5 rad/s is finite but beyond the tip-speed limit
+    # (QA: over 100 s on the bus); 1e5 rad/s is finite but beyond the tip-speed limit.
+    # The message gives the number (|omega| by a scaled hypot), not the inf of its square.
+    # "stiff" took its linear part from f(y0) first, and numpy's eigh raised LinAlgError
     model = vscmg_model()
     sc = scenario_from_text(f"[simulation]\nduration = 10\nmax_steps = 100000\n[initial]\nomega = [{omega}, 0, 0]\n")
-    with pytest.raises(SimulationError, match=r"the state at t = 0 s is already beyond a limit: \|omega\| = "):
+    want = "the state at t = 0 s is already beyond a limit: |omega| = " + f"{omega:.4g} rad/s exceeds"
+    with pytest.raises(SimulationError, match=re.escape(want)):
+        simulate(model, sc, integrator=integrator)
+
+
+def test_an_initial_modal_amplitude_whose_square_overflows_is_refused_with_its_value():
+    # eps^T m eps of eps = 1e200 overflows; sqrt(eps^T m eps / M) is the number
+    model = vscmg_model()
+    sc = scenario_from_text("[simulation]\nduration = 10\n[initial]\neps = [1e200, 0, 0, 0]\n")
+    rms = 1e200 * math.sqrt(model.modal_mass[0, 0] / model.mass)
+    with pytest.raises(SimulationError, match=re.escape(f"sqrt(eps^T m eps / M) = {rms:.4g} m exceeds")):
         simulate(model, sc)
+
+
+def _bare_run(model, text, run_type=CompiledRun):
+    """A run_type (CompiledRun or StiffRun) of the scenario text without limits (none
+    refuses the state first: what the loop itself does with it), its output times
+    and their array."""
+    sc = scenario_from_text(text).fitted(model)
+    dyn = make_dynamics(model, sc)
+    y0 = initial_state(dyn, sc)
+    run = run_type(dyn, encode_inputs(sc, model), y0, 0.0, rtol=sc.rtol, atol=sc.atol, limits=None,
+                   max_steps=int(sc.max_steps), t_final=sc.duration)
+    return run, sc.output_times, np.empty((len(sc.output_times), len(y0)))
+
+
+@pytest.mark.parametrize("run_type", [CompiledRun, StiffRun])
+def test_a_state_whose_derivative_overflows_stops_before_its_first_step(run_type):
+    # omega = 1e300 rad/s: omega x J omega overflows, f(y0) is NaN. The loop took a
+    # starting step of NaN from it, which no size test ever stopped (every comparison
+    # with NaN is false): 100000 rejected steps until max_steps, 1.2 million
+    # evaluations. Now the slope that starts a segment is checked: one evaluation.
+    run, times, Y = _bare_run(vscmg_model(zeta=0.02), "[simulation]\nduration = 10\nmax_steps = 100000\n"
+                                                       "[initial]\nomega = [1e300, 0, 0]\n", run_type)
+    with pytest.raises(SimulationError, match=r"^non-finite state derivative at t = 0 s"):
+        run.advance(np.array([0.0, 10.0]), times, Y)
+    assert run.accepted + run.rejected == 0
+
+
+#: the gimbal torque from t = 1 s on, for 3 s
+TORQUE_JUMP = GIMBAL_TORQUE.replace("duration = 60.0", "duration = 3.0").replace(
+    "value = {torque}", 'profile = "step"\ntime = 1.0\nafter = {torque}')
+
+
+@pytest.mark.parametrize("integrator", ["DOP853", "stiff"])
+def test_a_step_whose_stages_overflow_is_retried_shorter_until_a_limit_stops_the_run(integrator):
+    # a gimbal torque of 1e20 N m from t = 1 s: the step carried over the jump (~1 s)
+    # overflows (its error is not finite); shorter ones are finite, and the first
+    # taken already spins the body beyond its rate limit, which is what is said
+    with pytest.raises(SimulationError, match=r"^diverging at t = 1 s: \|omega\| = .* exceeds"):
+        simulate(vscmg_model(zeta=0.02), scenario_from_text(TORQUE_JUMP.format(torque=1e20)), integrator=integrator)
+
+
+@pytest.mark.parametrize("integrator", ["DOP853", "stiff"])
+def test_a_torque_that_overflows_every_trial_step_stops_where_it_starts(integrator):
+    # 1e40 N m from t = 1 s: the right-hand side is finite at the jump, every trial
+    # step from there overflows inside; they shrink by 5 each down to 1e-14 of the
+    # time scale (1 s here): at most log5(2 s / 1e-14 s) + 1 = 22 rejected trials, where
+    # it said "Required step size is less than spacing between numbers"
+    seen = []
+    t0 = time.perf_counter()
+    with pytest.raises(SimulationError, match=r"^non-finite trial steps at t = 1 s: every step tried from there "
+                                              r"overflowed, down to .* s \(the run is diverging\)"):
+        simulate(vscmg_model(zeta=0.02), scenario_from_text(TORQUE_JUMP.format(torque=1e40)), integrator=integrator,
+                 progress=seen.append)
+    assert time.perf_counter() - t0 < 30
+    last = [p for p in seen if p.phase == "integrate"][-1]
+    assert last.time == 1.0 and last.rejected <= math.ceil(math.log(2.0 / 1e-14, 5)) + 1
 
 
 def test_max_steps_bounds_the_cost_of_a_run():
@@ -96,14 +167,18 @@ def test_max_steps_bounds_the_cost_of_a_run():
         simulate(model, sc)
 
 
-def test_a_diverging_run_is_one_line_and_exit_1_at_the_command_line(tmp_path):
+@pytest.mark.parametrize("text, fragments", [
+    (GIMBAL_TORQUE.format(torque=1e9), ("diverging at t = ", "gimbal rate")),
+    (TORQUE_JUMP.format(torque=1e40), ("non-finite trial steps at t = 1 s", "(the run is diverging)"))])
+def test_a_diverging_run_is_one_line_and_exit_1_at_the_command_line(tmp_path, text, fragments):
     model = tmp_path / "p.h5"
     assert run("build", ROOT / "sample_meshes" / "vscmg_pyramid.toml", "-o", model, "-q").exit_code == 0
     sc = tmp_path / "t.toml"
-    sc.write_text(GIMBAL_TORQUE.format(torque=1e9))
+    sc.write_text(text)
     states = tmp_path / "s.h5"
-    assert_one_line_error(run("simulate", model, "-s", sc, "--states", states), "diverging at t = ",
-                          "gimbal rate")
+    t0 = time.perf_counter()
+    assert_one_line_error(run("simulate", model, "-s", sc, "--states", states), *fragments)
+    assert time.perf_counter() - t0 < 60
     assert not states.exists()
 
 

@@ -1,5 +1,5 @@
 """The closed loop of a built-in controller in one compiled loop: the
-controller (fe2flex.control.kernels) and the DOP853 segments (dop853.advance)
+controller (fe2flex.control.kernels) and the DOP853 segments (step_loop.advance)
 alternate in numba, and Python gets control back only between slices of about
 compiled.SLICE_SECONDS of wall time (progress, Ctrl-C), as an open-loop run.
 
@@ -22,7 +22,7 @@ from numba import njit
 
 from ..control import kernels
 from ..errors import SimulationError
-from . import compiled, dop853
+from . import compiled, dop853, step_loop
 from .closed_loop import control_failure
 
 #: cl array fields: the sample being integrated; whether its command is set
@@ -34,7 +34,7 @@ def run_samples(coupled, m, w, enc, hold, b, st, ctl, lim, budget, cm, cs, ts, e
                 rec, command, cl):
     """From sample cl[CL_SAMPLE] on: the controller's command (into hold, rec[k]
     and command[k]), then the period's segments edges[offsets[k]:offsets[k+1]+1]
-    (dop853.advance), for at most about ``budget`` evaluations. Returns
+    (step_loop.advance), for at most about ``budget`` evaluations. Returns
     dop853's DONE, SLICE (call again) or failure code, or CONTROL_FAILED +
     kernels' status when the controller fails."""
     nfev_stop = st[dop853.ST_NFEV] + budget
@@ -54,8 +54,8 @@ def run_samples(coupled, m, w, enc, hold, b, st, ctl, lim, budget, cm, cs, ts, e
             st[dop853.ST_KOUT] = np.searchsorted(times, st[dop853.ST_T], side="right")
             cl[CL_COMMANDED] = 1
         e = edges[offsets[k]:offsets[k + 1] + 1]
-        status = dop853.advance(coupled, m, w, enc, hold, b, st, e, times, Y, ctl, lim,
-                                nfev_stop - st[dop853.ST_NFEV])
+        status = step_loop.advance(step_loop.DOP853, coupled, m, w, enc, hold, b, st, e, times, Y, ctl, lim,
+                                   nfev_stop - st[dop853.ST_NFEV])
         if status != dop853.DONE:
             return status
         cl[CL_SAMPLE] = k + 1

@@ -1,4 +1,4 @@
-"""The compiled integrator loop (dop853.py) seen from Python: a run in slices,
+"""The compiled integrator loop (step_loop.py) seen from Python: a run in slices,
 stopped by Ctrl-C within a slice, bounded by physical limits, with progress.
 
 scipy's solve_ivp costs about 20 us of Python per right-hand-side evaluation,
@@ -48,7 +48,7 @@ import numpy as np
 from ..dynamics.fast import diagnostics_size, sample_diagnostics, workspace
 from ..dynamics.fast.jit import kernel
 from ..errors import SimulationError
-from . import dop853
+from . import dop853, step_loop
 from .compiled_inputs import input_vector, profile_value  # noqa: F401  (re-exported: the tests use them here)
 from .dop853 import RTOL_FLOOR  # noqa: F401
 
@@ -119,7 +119,7 @@ class Limits:
                     f"radius of gyration {self.radius:.3g} m would move at {v:g} m/s")
         if which == dop853.LIM_MODAL:
             return (f"modal amplitude: the RMS displacement sqrt(eps^T m eps / M) = "
-                    f"{math.sqrt(value / (self.modal / self.radius ** 2)):.4g} m exceeds the radius of gyration "
+                    f"{value / math.sqrt(self.modal / self.radius ** 2):.4g} m exceeds the radius of gyration "
                     f"{self.radius:.3g} m")
         if which == dop853.LIM_ENERGY:
             return (f"energy: E - E0 - W = {value:.3g} of the energy scale (limit {self.energy:g}): the energy grew "
@@ -183,6 +183,7 @@ class CompiledRun:
         self.st[dop853.ST_E0] = E0
         self.st[dop853.ST_ESCALE] = abs(E0)
         self.budget = 2000             # evaluations in the first slice; then sized to SLICE_SECONDS
+        self.scheme = step_loop.DOP853
 
     # -- state -------------------------------------------------------------------
     @property
@@ -222,7 +223,7 @@ class CompiledRun:
         # a state already beyond a limit (e.g. [initial] omega = 1e300: its square
         # overflows, every step is rejected and, at t = 0, no step is ever too small
         # against the spacing of t) is refused before the loop, not after hours of it
-        if dop853._bound_crossed(self.buf.y, self.model, self.lim, st):
+        if dop853.bound_crossed(self.buf.y, self.model, self.lim, st):
             which, value = int(st[dop853.ST_WHICH]), float(st[dop853.ST_VALUE])
             what = self.limits.message(which, value, self.K) if self.limits is not None else "a limit"
             raise SimulationError(f"the state at t = {self.t:.6g} s is already beyond a limit: {what}")
@@ -249,9 +250,10 @@ class CompiledRun:
                 raise SimulationError(self.failure(status))
 
     def _loop(self, edges, times, Y) -> int:
-        """One slice of the compiled loop (a subclass swaps the scheme: stiff.StiffRun)."""
-        return dop853.advance(self.coupled, self.model, self.work, self.enc, self.u_hold, self.buf, self.st,
-                              edges, times, Y, self.ctl, self.lim, float(self.budget))
+        """One slice of the compiled loop, with the run's scheme (step_loop.DOP853 here;
+        stiff.StiffRun sets a lawson.Lawson)."""
+        return step_loop.advance(self.scheme, self.coupled, self.model, self.work, self.enc, self.u_hold, self.buf,
+                                 self.st, edges, times, Y, self.ctl, self.lim, float(self.budget))
 
     def failure(self, status: int) -> str:
         """The SimulationError message of a failing advance status."""
@@ -259,6 +261,13 @@ class CompiledRun:
         if status == dop853.STEP_TOO_SMALL:
             return f"integration failed at t = {t:.6g} s: {STEP_MESSAGE}"
         if status == dop853.NOT_FINITE:
+            cause = int(self.st[dop853.ST_WHICH])
+            if cause == step_loop.NF_SLOPE:
+                return (f"non-finite state derivative at t = {t:.6g} s: the right-hand side overflows at a finite "
+                        f"state (the run is diverging)")
+            if cause == step_loop.NF_TRIALS:
+                return (f"non-finite trial steps at t = {t:.6g} s: every step tried from there overflowed, down to "
+                        f"{self.st[dop853.ST_VALUE]:.3g} s (the run is diverging)")
             return f"non-finite state at t = {t:.6g} s"
         if status == dop853.MAX_STEPS:
             return (f"stopped at t = {t:.6g} s after {int(self.ctl[dop853.CT_MAX_STEPS])} steps "
@@ -269,7 +278,7 @@ class CompiledRun:
 
 
 def _misses() -> int:
-    return sum(sum(f.stats.cache_misses.values()) for f in (dop853.advance, _diagnose))
+    return sum(sum(f.stats.cache_misses.values()) for f in (step_loop.advance, _diagnose))
 
 
 #: the formulations (dop853.EXPLICIT, COUPLED) whose loop this process has loaded
@@ -300,7 +309,7 @@ def cache_location() -> str:
     """Where numba keeps the compiled kernels (README, "Set-up"): __pycache__
     beside the package when it is writable, else numba's user-wide cache
     (NUMBA_CACHE_DIR overrides both)."""
-    cache = getattr(dop853.advance, "_cache", None)
+    cache = getattr(step_loop.advance, "_cache", None)
     return str(getattr(cache, "_cache_path", "") or "")
 
 

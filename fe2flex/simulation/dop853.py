@@ -1,33 +1,17 @@
-"""DOP853 in numba around the compiled right-hand side, run in slices.
+"""DOP853's pieces in numba around the compiled right-hand side; the loop that
+steps with them is step_loop.py (one loop for this scheme and the stiff one).
 
 The method is DOP853 as scipy.integrate implements it (Hairer, Norsett & Wanner,
 Solving ODEs I, section II.10; scipy's rk.py): the same coefficients (imported
 from scipy, so they cannot drift), the same 5th/3rd-order blended error estimate,
-RMS norm, initial step (common.select_initial_step), step-size factors (safety
-0.9, within 0.2..10, no growth right after a rejection), minimum step, 7th-order
-interpolant and its evaluation order. Evaluations count as scipy counts them (two
-to start a segment, 12 per attempted step, 3 for each step that holds an output
-time; an output time at a step's end needs no extra stage: y_old + (y_new -
-y_old) is what scipy's interpolant gives at x = 1).
+RMS norm, initial step (common.select_initial_step, in step_loop.py),
+step-size factors (safety 0.9, within 0.2..10, no growth right after a
+rejection), minimum step, 7th-order interpolant and its evaluation order.
 
-Two step-control options (``control`` below), both off reproduce solve_ivp step
-for step (the tests check it):
-- ``beta``: Hairer's stabilised (PI) step control (Solving ODEs I, section IV.2;
-  dop853.f's BETA): the factor err^(-1/8) becomes err^(-1/8 + beta/5) errold^beta
-  with errold the previous accepted step's error (floored at 1e-4);
-- ``carry``: at an input breakpoint the step size the controller last proposed is
-  kept instead of a fresh starting step.
-
-Segments between input breakpoints (``edges``) are integrated as run.py does with
-solve_ivp: a restart at each breakpoint (the derivative is evaluated anew), and
-the inputs of a segment that ends at a breakpoint b evaluated no later than
-b - 1e-13 max(1, |b|) (profiles are right-continuous; the last stage at b belongs
-to the segment before the jump). The inputs are the scenario's profiles plus a
-constant vector ``hold`` (what a controller commands over the segment).
-
-``advance`` returns after at most ``budget`` evaluations (a slice), with its whole
-state in ``st`` and the buffers, so that a call picks up where the last stopped:
-Python gets control back (Ctrl-C, progress) as often as it asks.
+Here: the tableau and the factors, the state, control and limits arrays the loop
+keeps its whole state in (so that a call picks up where the last stopped), one
+evaluation of the right-hand side with the scenario's inputs (``rhs``), the
+error norm and the interpolant, and the physical bounds a run is stopped at.
 """
 from __future__ import annotations
 
@@ -59,7 +43,7 @@ SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 RTOL_FLOOR = 100 * np.finfo(float).eps
 ERROR_EXPONENT = -1.0 / 8.0                 # -1 / (error estimator order 7 + 1)
 
-#: what advance returns
+#: what step_loop.advance returns
 DONE, SLICE, STEP_TOO_SMALL, NOT_FINITE, MAX_STEPS, BOUND = range(6)
 
 #: fields of the state array st (float64): time s; the step size to try next s;
@@ -121,7 +105,7 @@ def rhs(t, y, t_clamp, coupled, m, w, enc, hold, u, acc, out):
 
 
 @kernel(error_model="numpy")
-def _rms(x, scale):
+def rms(x, scale):
     s = 0.0
     for i in range(x.shape[0]):
         r = x[i] / scale[i]
@@ -130,42 +114,25 @@ def _rms(x, scale):
 
 
 @kernel(error_model="numpy")
-def _initial_step(t0, y0, f0, t_bound, rtol, atol, t_clamp, coupled, m, w, enc, hold, b):
-    """scipy's select_initial_step (Hairer's starting step, order 7 estimator)."""
-    n = y0.shape[0]
-    y1, f1, scale = b.ytmp, b.K[1], b.scale
-    interval = abs(t_bound - t0)
-    for i in range(n):
-        scale[i] = atol + abs(y0[i]) * rtol
-    d0 = _rms(y0, scale)
-    d1 = _rms(f0, scale)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for i in range(n):
-        y1[i] = y0[i] + h0 * f0[i]
-    rhs(t0 + h0, y1, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, f1)
-    for i in range(n):
-        y1[i] = f1[i] - f0[i]
-    d2 = _rms(y1, scale) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100 * h0, h1, interval)
+def embedded_errors(K, i):
+    """Component i of the 5th- and 3rd-order error estimates over h (sum_j E5[j]
+    K[j], sum_j E3[j] K[j]; the step's h multiplies them in the norm)."""
+    e5 = 0.0
+    e3 = 0.0
+    for j in range(N_STAGES + 1):
+        e5 += K[j, i] * E5[j]
+        e3 += K[j, i] * E3[j]
+    return e5, e3
 
 
 @kernel(error_model="numpy")
-def _error_norm(K, h, scale):
+def error_norm(K, h, scale):
     """DOP853's error norm: |h| |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n), RMS-scaled."""
     n = scale.shape[0]
     s5 = 0.0
     s3 = 0.0
     for i in range(n):
-        e5 = 0.0
-        e3 = 0.0
-        for j in range(N_STAGES + 1):
-            e5 += K[j, i] * E5[j]
-            e3 += K[j, i] * E3[j]
+        e5, e3 = embedded_errors(K, i)
         e5 /= scale[i]
         e3 /= scale[i]
         s5 += e5 * e5
@@ -179,39 +146,7 @@ def _error_norm(K, h, scale):
 
 
 @kernel(error_model="numpy")
-def _stage(K, s, rows, y, t, h, t_clamp, coupled, m, w, enc, hold, b):
-    """K[s] = f(t + C[s] h, y + h sum_j A[s, j] K[j]) over the first ``rows`` stages."""
-    n = y.shape[0]
-    ytmp = b.ytmp
-    for i in range(n):
-        d = 0.0
-        for j in range(rows):
-            d += K[j, i] * A[s, j]
-        ytmp[i] = y[i] + d * h
-    rhs(t + C[s] * h, ytmp, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, K[s])
-
-
-@kernel(error_model="numpy")
-def _dense(t_old, h, t_clamp, coupled, m, w, enc, hold, b):
-    """The interpolant's coefficients F (7, n) of the last step (three more stages)."""
-    K, F, y_old, y_new = b.K, b.F, b.y, b.y_new
-    n = y_old.shape[0]
-    for s in range(N_STAGES + 1, N_STAGES + 4):
-        _stage(K, s, s, y_old, t_old, h, t_clamp, coupled, m, w, enc, hold, b)
-    for i in range(n):
-        dy = y_new[i] - y_old[i]
-        F[0, i] = dy
-        F[1, i] = h * K[0, i] - dy
-        F[2, i] = 2 * dy - h * (K[N_STAGES, i] + K[0, i])
-        for r in range(4):
-            d = 0.0
-            for j in range(N_STAGES + 4):
-                d += D[r, j] * K[j, i]
-            F[3 + r, i] = h * d
-
-
-@kernel(error_model="numpy")
-def _interpolate(F, y_old, x, out):
+def interpolate(F, y_old, x, out):
     """scipy's Dop853DenseOutput at x = (t - t_old) / h, same evaluation order."""
     n = y_old.shape[0]
     for i in range(n):
@@ -224,11 +159,13 @@ def _interpolate(F, y_old, x, out):
 
 # -- bounds ----------------------------------------------------------------------
 @kernel
-def _bound_crossed(y, m, lim, st):
+def bound_crossed(y, m, lim, st):
     """Whether y crosses a limit (|omega|, a wheel rate, eps^T m eps); the limit's
-    index and the value go into st."""
+    index and the value go into st (|omega| rad/s, the rate, or sqrt(eps^T m eps)
+    kg^1/2 m: each computed scaled, so that a state of 1e300 gives that number and
+    not the inf of its square)."""
     om = y[OMEGA:OMEGA + 3]
-    r = math.sqrt(om[0] * om[0] + om[1] * om[1] + om[2] * om[2])
+    r = math.hypot(math.hypot(om[0], om[1]), om[2])
     if not r <= lim[LIM_OMEGA]:
         st[ST_WHICH], st[ST_VALUE] = LIM_OMEGA, r
         return True
@@ -241,19 +178,39 @@ def _bound_crossed(y, m, lim, st):
         if not abs(y[o_O + j]) <= lim[LIM_WHEELS + K + j]:
             st[ST_WHICH], st[ST_VALUE] = LIM_WHEELS + K + j, y[o_O + j]
             return True
+    if not _modal_square(y, m, 1.0) <= lim[LIM_MODAL]:
+        st[ST_WHICH], st[ST_VALUE] = LIM_MODAL, modal_norm(y, m)
+        return True
+    return False
+
+
+@kernel
+def _modal_square(y, m, s):
+    """eps^T m eps / s^2 at y (kg m^2 / s^2)."""
     N = m.N
     q = 0.0
     for k in range(N):
         if m.m_diagonal:
-            q += m.m[k, k] * y[EPS + k] * y[EPS + k]
+            q += m.m[k, k] * (y[EPS + k] / s) * (y[EPS + k] / s)
         else:
             for i in range(N):
-                q += y[EPS + k] * m.m[k, i] * y[EPS + i]
-    if not q <= lim[LIM_MODAL]:
-        st[ST_WHICH], st[ST_VALUE] = LIM_MODAL, q
-        return True
-    return False
+                q += (y[EPS + k] / s) * m.m[k, i] * (y[EPS + i] / s)
+    return q
 
+
+@kernel
+def modal_norm(y, m):
+    """sqrt(eps^T m eps) at y (kg^1/2 m), scaled by the largest |eps_k| so that it
+    does not overflow where its square does (NaN if eps is not finite)."""
+    s = 0.0
+    for k in range(m.N):
+        a = abs(y[EPS + k])
+        if not a <= s:
+            s = a
+    if s == 0.0 or not math.isfinite(s):
+        return s
+    q = _modal_square(y, m, s)
+    return s * math.sqrt(q) if q >= 0.0 else math.nan
 
 
 @kernel
@@ -268,7 +225,7 @@ def energy_at(y, m, w, out):
 
 
 @kernel
-def _energy_diverges(y, m, w, lim, st, out):
+def energy_diverges(y, m, w, lim, st, out):
     """Whether |E - E0 - W| exceeds lim[LIM_ENERGY] times the largest of E, E0 and
     |W| seen so far (checked where a slice or segment ends)."""
     if lim[LIM_ENERGY] <= 0.0:
@@ -282,134 +239,3 @@ def _energy_diverges(y, m, w, lim, st, out):
         st[ST_WHICH], st[ST_VALUE] = LIM_ENERGY, resid / sc if sc > 0 else np.inf
         return True
     return False
-
-
-# -- the loop --------------------------------------------------------------------
-@kernel(error_model="numpy")
-def advance(coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, budget):
-    """Integrate on from the state in (st, b) through the segments of ``edges``
-    (restarting at each inner edge) until the last edge, for at most ``budget``
-    evaluations. Fills Y[k] with the state at times[k] for the samples passed
-    (st[ST_KOUT] is the next). coupled: EXPLICIT or COUPLED; m, w: KernelModel and
-    workspace; enc: EncodedInputs.arrays(); hold (nu,) constant inputs added to
-    the profiles; ctl, lim: the control and limits arrays. Returns DONE, SLICE
-    (call again), STEP_TOO_SMALL, NOT_FINITE, MAX_STEPS or BOUND (st[ST_WHICH])."""
-    rtol, atol, beta = ctl[CT_RTOL], ctl[CT_ATOL], ctl[CT_BETA]
-    carry, max_steps, t_final = ctl[CT_CARRY] != 0.0, ctl[CT_MAX_STEPS], ctl[CT_T_FINAL]
-    y, K, y_new, scale = b.y, b.K, b.y_new, b.scale
-    n = y.shape[0]
-    nt = times.shape[0]
-    nfev_stop = st[ST_NFEV] + budget
-    k = int(st[ST_KOUT])
-    exponent = ERROR_EXPONENT + 0.2 * beta
-    while st[ST_SEG] < edges.shape[0] - 1:
-        seg = int(st[ST_SEG])
-        a_, b_ = edges[seg], edges[seg + 1]
-        t_clamp = np.inf if b_ == t_final else b_ - 1e-13 * max(1.0, abs(b_))
-        if st[ST_STARTED] == 0.0:
-            st[ST_T] = a_
-            rhs(a_, y, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, K[0])
-            if carry and st[ST_HCARRY] > 0.0:
-                st[ST_H] = min(st[ST_HCARRY], b_ - a_)
-                st[ST_NFEV] += 1
-            else:
-                st[ST_H] = _initial_step(a_, y, K[0], b_, rtol, atol, t_clamp, coupled, m, w, enc, hold, b)
-                st[ST_NFEV] += 2
-            st[ST_STARTED] = 1.0
-        t = st[ST_T]
-        h_abs = st[ST_H]
-        while t < b_:
-            if st[ST_NFEV] >= nfev_stop:
-                st[ST_T], st[ST_H], st[ST_KOUT] = t, h_abs, k
-                return BOUND if _energy_diverges(y, m, w, lim, st, b.diag) else SLICE
-            min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
-            if h_abs < min_step:
-                h_abs = min_step
-            rejected = False
-            while True:
-                if st[ST_NACC] + st[ST_NREJ] >= max_steps:
-                    st[ST_T], st[ST_KOUT] = t, k
-                    return MAX_STEPS
-                if h_abs < min_step:
-                    st[ST_T], st[ST_KOUT] = t, k
-                    return STEP_TOO_SMALL
-                h_try = h_abs
-                t_new = t + h_abs
-                if t_new > b_:
-                    t_new = b_
-                h = t_new - t
-                h_abs = abs(h)
-                for s in range(1, N_STAGES):
-                    _stage(K, s, s, y, t, h, t_clamp, coupled, m, w, enc, hold, b)
-                for i in range(n):
-                    d = 0.0
-                    for j in range(N_STAGES):
-                        d += K[j, i] * B[j]
-                    y_new[i] = y[i] + h * d
-                rhs(t + h, y_new, t_clamp, coupled, m, w, enc, hold, b.u, b.acc, K[N_STAGES])
-                st[ST_NFEV] += N_STAGES
-                for i in range(n):
-                    scale[i] = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                err = _error_norm(K, h, scale)
-                if err < 1.0:
-                    if err == 0.0:
-                        factor = MAX_FACTOR
-                    else:
-                        factor = SAFETY * err ** exponent
-                        if beta != 0.0:
-                            factor *= st[ST_ERROLD] ** beta
-                        if not factor < MAX_FACTOR:
-                            factor = MAX_FACTOR
-                    if rejected and not factor < 1.0:
-                        factor = 1.0
-                    if t_new >= b_:
-                        # to carry over the breakpoint: the step the segment's end
-                        # cut short (its error, and so its factor, are no guide)
-                        st[ST_HCARRY] = h_try if h_try > h_abs else h_abs * factor
-                    h_abs *= factor
-                    st[ST_ERROLD] = max(err, 1e-4)
-                    st[ST_NACC] += 1
-                    break
-                factor = SAFETY * err ** ERROR_EXPONENT
-                if not factor > MIN_FACTOR:       # also a NaN error: Python's max(0.2, nan)
-                    factor = MIN_FACTOR
-                h_abs *= factor
-                rejected = True
-                st[ST_NREJ] += 1
-            for i in range(n):
-                if not math.isfinite(y_new[i]):
-                    st[ST_T], st[ST_KOUT] = t_new, k
-                    return NOT_FINITE
-            # output samples in (t, t_new]
-            dense = False
-            while k < nt and times[k] <= t_new:
-                x = (times[k] - t) / h
-                if x == 1.0:
-                    for i in range(n):
-                        Y[k, i] = y[i] + (y_new[i] - y[i])
-                else:
-                    if not dense:
-                        _dense(t, h, t_clamp, coupled, m, w, enc, hold, b)
-                        st[ST_NFEV] += 3
-                        dense = True
-                    _interpolate(b.F, y, x, Y[k])
-                k += 1
-            if t_new >= b_:
-                # solve_ivp's last value of the segment: its interpolant at b (x = 1)
-                for i in range(n):
-                    y[i] = y[i] + (y_new[i] - y[i])
-            else:
-                for i in range(n):
-                    y[i] = y_new[i]
-            for i in range(n):
-                K[0, i] = K[N_STAGES, i]
-            t = t_new
-            if _bound_crossed(y, m, lim, st):
-                st[ST_T], st[ST_H], st[ST_KOUT] = t, h_abs, k
-                return BOUND
-        st[ST_T], st[ST_H], st[ST_KOUT] = t, h_abs, k
-        st[ST_SEG] += 1.0
-        st[ST_STARTED] = 0.0
-        if _energy_diverges(y, m, w, lim, st, b.diag):
-            return BOUND
-    return DONE

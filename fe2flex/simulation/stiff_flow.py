@@ -19,7 +19,7 @@ plus the platform's (and wheels') rates, which follow the modal rates linearly:
 r' = T epsdot'_L with T = G_r M_eff, so r(tau) = r(0) + T (epsdot(tau) − epsdot(0)).
 The flow exp(tau L) of that system is exact (closed-form 2×2 per mode); the rest of
 c (its part off Phi's diagonal) and every non-linear term stay in the remainder
-f − L y. Any L makes the scheme of stiff_loop.py consistent; a good one makes the
+f − L y. Any L makes the scheme of lawson.py consistent; a good one makes the
 remainder non-stiff, so this part only decides the step size, never the answer.
 """
 from __future__ import annotations
@@ -83,6 +83,10 @@ def linear_part(run, y: np.ndarray, t: float) -> tuple[Linear, str]:
     if N == 0:
         return no_linear_part(N, Nf), ""
     G = modal_response(run, np.ascontiguousarray(y, dtype=float), t)
+    if not np.all(np.isfinite(G)):
+        # the state's derivative overflows (the run stops at its first slope, or a
+        # limit refuses the state first): there is no linear part to speak of
+        return no_linear_part(N, Nf), "stiff: the modal response is not finite at this state: no linear part"
     e, ed = EPS, EPS + Nf
     Ge = G[ed:ed + N]
     Ge = 0.5 * (Ge + Ge.T)
