@@ -211,6 +211,22 @@ def test_stiff_agrees_with_dop853_on_the_driven_damped_vscmg_sample():
     assert d["angular_momentum"] < 1e-9 and d["linear_momentum"] < 1e-9 and d["energy"] < 1e-9, d
 
 
+@pytest.mark.parametrize("zeta", [0.5, 2.0])
+def test_stiff_agrees_with_dop853_on_heavily_damped_and_overdamped_modes(zeta):
+    # free modes decaying from rest for 1000 s: the steps grow far past the modes'
+    # decay time. Each stage slope is exp(−c h L) of the remainder, which grows as
+    # e^(a c h) there and comes back in the platform's rows only by cancellation:
+    # without lawson.step_limit, at damping 0.5, |omega| went from 1e-8 to 1e30 rad/s
+    # (with eps[0] alone) or the modal rates ended 1.27 away from DOP853's (these),
+    # and at 2.0 the run stopped at the |omega| limit at t = 592 s
+    sc = scenario_from_text("[simulation]\nduration = 1000\noutput_step = 50\nrtol = 1e-6\n"
+                            "[initial]\neps = [0.01, -0.02, 0.005, 0.01]\n")
+    model = vscmg_model(zeta=zeta)
+    a = simulate(model, sc, integrator="stiff")
+    b = simulate(model, sc, integrator="DOP853")
+    assert_same_states(a, b, 1e-6)                  # both to about their tolerance
+
+
 def _errors_from_states(model, traj):
     """max |E − E0 − W|, max |P − P0|, max |H − H0| over the run from the numpy
     reference (core.Dynamics.energy and .momentum, the full mass matrix) of the

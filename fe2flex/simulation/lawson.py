@@ -35,8 +35,35 @@ from .stiff_flow import FlowWork, flow, oscillator_pair
 #: oscillator coefficients at +C[s] h and −C[s] h; coef1 (2, N, 4) the same at one other time
 Scratch = namedtuple("Scratch", ("v_new", "kraw", "e5", "e3", "coef", "coef1"))
 #: step_loop.advance's ``scheme`` for this one: lin (stiff_flow.Linear), fw
-#: (stiff_flow.FlowWork), x (Scratch)
-Lawson = namedtuple("Lawson", ("lin", "fw", "x"))
+#: (stiff_flow.FlowWork), x (Scratch), h_max (s, step_limit(lin))
+Lawson = namedtuple("Lawson", ("lin", "fw", "x", "h_max"))
+#: the most the backward flows exp(−c h L) of a step may amplify (their round-off
+#: with them: 1e3 eps ~ 2e-13 of a stage's slope)
+MAX_GROWTH = 1e3
+
+
+def step_limit(lin) -> float:
+    """The longest step (s) over which the backward flows exp(−tau L), tau <= h, grow
+    by at most MAX_GROWTH: log(MAX_GROWTH) over the largest decay rate of the
+    oscillators (a for an under-damped one, a + sqrt(a² − w²) for an over-damped
+    one; inf without damping).
+
+    Each stage slope is exp(−c h L) of the remainder: a mode that decays at rate r
+    is amplified by e^(r c h) there, and the rows that follow the modal rates (the
+    platform's rate) get that amplified part back only by cancellation when
+    exp(h L) maps the step's end. Past e^(r h) ~ 1/eps that cancellation is all
+    round-off, and the error estimate (mapped by the decaying exp(h L)) does not
+    see it: on a free model with modal damping 0.5 (0.1-0.8 Hz) decaying from rest
+    at rtol 1e-6, |omega| went from 1e-8 to 1e30 rad/s by t = 90 s
+    (tests/test_stiff_integrator.py).
+    Lightly damped models are not limited (the plate, damping 0.02 at 781 Hz:
+    70 ms, against steps of ~1.5 ms)."""
+    if lin.n == 0:
+        return math.inf
+    a = np.asarray(lin.a, dtype=float)
+    rate = a + np.sqrt(np.maximum(a * a - np.asarray(lin.w2, dtype=float), 0.0))
+    top = float(np.max(rate))
+    return math.log(MAX_GROWTH) / top if top > 0.0 else math.inf
 
 
 def scratch(n_state: int, n_modes: int) -> tuple[FlowWork, Scratch]:

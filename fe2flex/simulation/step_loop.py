@@ -9,7 +9,8 @@ for dop853.EXPLICIT/COUPLED; a bool would compile both schemes into every loop).
 The schemes differ only in their stages (f, or the remainder R = f − L y turned
 by the oscillators' flows), in the error estimate (mapped to y by exp(h L)) and
 in the dense output (exp(x h L) of v's interpolant); everything else is this
-loop's: starting step, carry across breakpoints, slice budget, max_steps,
+loop's (but for the Lawson scheme's longest step, lawson.step_limit): starting
+step, carry across breakpoints, slice budget, max_steps,
 minimum step, acceptance and rejection with the PI (beta) control, bounds, the
 energy-divergence check and what a step that is not finite stops.
 
@@ -159,6 +160,8 @@ def _initial_trial(scheme, y0, f0, interval, rtol, atol, b):
     d1 = rms(f0, scale)
     h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
     h0 = min(h0, interval)
+    if scheme is not DOP853:
+        h0 = min(h0, scheme.h_max)          # its flows too (lawson.step_limit)
     for i in range(n):
         y1[i] = y0[i] + h0 * f0[i]
     if scheme is not DOP853:
@@ -313,6 +316,9 @@ def advance(scheme, coupled, m, w, enc, hold, b, st, edges, times, Y, ctl, lim, 
                 if h_abs < min_step:
                     st[ST_T], st[ST_KOUT] = t, k
                     return STEP_TOO_SMALL
+                if scheme is not DOP853:
+                    if h_abs > scheme.h_max:      # lawson.step_limit
+                        h_abs = scheme.h_max
                 h_try = h_abs
                 t_new = t + h_abs
                 if t_new > b_:

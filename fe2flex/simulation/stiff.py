@@ -48,7 +48,7 @@ class StiffRun(CompiledRun):
 
     def _take_linear_part(self) -> None:
         self.lin, self.note = linear_part(self, self.buf.y, self.t)
-        self.scheme = lawson.Lawson(self.lin, self.fw, self.x)
+        self.scheme = lawson.Lawson(self.lin, self.fw, self.x, lawson.step_limit(self.lin))
 
     def advance(self, edges, times, Y, progress=None, duration: float | None = None) -> None:
         """CompiledRun.advance, the linear part retaken where each segment starts."""

@@ -118,7 +118,7 @@ def top_frequency(lin: Linear) -> float:
 
 
 # -- the flow (compiled) -----------------------------------------------------------
-@kernel
+@kernel(error_model="numpy")
 def oscillator_pair(w2, a, tau, plus, minus):
     """exp(±tau [[0, 1], [−w2, −2a]]) as (f11, f12, f21, f22) into plus and minus
     (4,) each: the exact flow of x'' + 2 a x' + w2 x = 0 forwards and backwards
@@ -137,7 +137,9 @@ def oscillator_pair(w2, a, tau, plus, minus):
     plus[1] = e * s
     plus[2] = -w2 * e * s
     plus[3] = e * (cc - a * s)
-    # over −tau: s odd, cc even, the exponential inverted
+    # over −tau: s odd, cc even, the exponential inverted (inf once it underflows:
+    # said error_model, or numba would take the first caller's, and Python's raises
+    # ZeroDivisionError; lawson.step_limit keeps the loop's steps far from that)
     e = 1.0 / e
     minus[0] = e * (cc - a * s)
     minus[1] = -e * s
