@@ -16,8 +16,8 @@ error in v turns into an error in y as the oscillators turn), and the dense outp
 is exp(x h L) of v's.
 
 Here: the scheme argument of step_loop.advance (Lawson: the linear part, its flow
-work and the scheme's scratch), the flows' coefficients over a step's stages, and
-the mapped error norm.
+work, the scheme's scratch and its longest step, step_limit), the flows'
+coefficients over a step's stages, and the mapped error norm.
 """
 from __future__ import annotations
 
