@@ -3,6 +3,7 @@ error never leaves a half-written file under the final name."""
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 from pathlib import Path
 
@@ -25,6 +26,22 @@ def _checked(final: Path) -> Path:
     if final.is_dir():
         raise Fe2flexError(f"{final}: is a directory")
     return final.with_name(f".{final.name}.tmp-{os.getpid()}")
+
+
+def _sync(path: Path) -> None:
+    """fsync ``path`` (a file, or a directory to make a rename in it durable):
+    without it, a rename can reach the disk before the data it names, and after a
+    power cut the final name holds an empty or partial file (the very thing the
+    temporary name is for). A file system that cannot sync a directory says so
+    with EINVAL or EBADF: nothing more can be done there, and the write stands."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    except OSError as e:
+        if not path.is_dir() or e.errno not in (errno.EINVAL, errno.EBADF):
+            raise
+    finally:
+        os.close(fd)
 
 
 def check_writable(path) -> None:
@@ -55,7 +72,9 @@ def atomic_path(path):
         try:
             tmp.touch()
             yield tmp
+            _sync(tmp)
             os.replace(tmp, final)
+            _sync(final.parent)
         except OSError as e:
             raise Fe2flexError(f"{final}: cannot write: {_reason(e, tmp, final)}") from e
     except BaseException:

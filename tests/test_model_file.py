@@ -94,6 +94,29 @@ def test_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["m.h5"]
 
 
+def test_the_written_file_is_synced_before_its_rename_and_the_directory_after(tmp_path, monkeypatch):
+    # the data must reach the disk before the name does: otherwise, after a power
+    # cut, the final name can hold an empty file (what the temporary name is for)
+    import os
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        events.append(("fsync", os.path.realpath(f"/proc/self/fd/{fd}")))
+        real_fsync(fd)
+
+    def replace(a, b):
+        events.append(("replace", str(a), str(b)))
+        real_replace(a, b)
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(os, "replace", replace)
+    path = tmp_path / "m.h5"
+    with atomic_path(path) as tmp:
+        tmp.write_text("data")
+    assert events == [("fsync", str(tmp)), ("replace", str(tmp), str(path)), ("fsync", str(tmp_path))]
+    assert path.read_text() == "data"
+
+
 def test_a_library_write_error_without_errno_names_the_final_file_and_the_library_reason(tmp_path):
     # h5py raises OSError("Can't synchronously write data (...)") with no errno and
     # no strerror: the reason is its text, with the temporary name put back as the
