@@ -32,7 +32,7 @@ def diagnostics_size(K: int) -> int:
     return DIAG_TORQUES + 2 * K
 
 
-@kernel
+@kernel(inline="always")
 def energy_momentum(y, m, w, A, out):
     """out[DIAG_T..DIAG_H+3] = T, V, P, H at y (module docstring), with w holding
     inertia_terms at y and A the rotation matrix at y."""
@@ -112,7 +112,7 @@ def energy_momentum(y, m, w, A, out):
         out[DIAG_H + 2] += R[0] * P1 - R[1] * P0
 
 
-@kernel
+@kernel(inline="always")
 def recovers_torques(m) -> bool:
     """Whether a motor torque must be recovered from the accelerations (some axis
     has a prescribed acceleration); otherwise every torque is an input or zero."""

@@ -21,6 +21,19 @@ so a plain njit allocating function first compiled from a kernel fails to
 compile, and one compiled first from Python works: which one happened would
 depend on the order of calls and on what numba's cache held.
 
+Inlining: a kernel passes the model and workspace tuples by value, every array
+of them (some fifty arrays, ~450 machine words) copied at each call that LLVM
+does not inline, and it inlines few of them. The functions that make up one
+evaluation (evaluate_terms and its parts, explicit_solve, state_rate, power,
+energy_momentum) are therefore ``inline="always"`` (numba inlines them in its
+own IR), so that the right-hand side (kernel.explicit_kernel) and the per-sample
+diagnostics are one function each: measured on the rigid hub with four VSCMGs of
+benchmarks/bench_peers.py, the loop 1.47x and the diagnostics 1.7x faster, the
+first compile 59 s instead of 39 (one process, empty cache). modal_sums is not:
+it is fastmath (its dot products vectorise), and numba's inlining would compile
+it with its caller's flags. Neither are the loop's functions (dop853.py): the
+right-hand side inlined at each of their call sites took 712 s to compile.
+
 ``_nrt`` is a private numba option (numba's own tests and its CUDA target use
 it; it is not in the documented njit options): tested with numba 0.68.1, the
 lower bound pyproject.toml pins. Should a numba release drop it, njit raises

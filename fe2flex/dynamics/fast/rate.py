@@ -12,7 +12,7 @@ rotation = kernel(rotation_into)
 quaternion_rate = kernel(quaternion_rate_into)
 
 
-@kernel
+@kernel(inline="always")
 def power(y, u, m, acc, A):
     """dE/dt = f.v + g.omega + Q.epsdot - epsdot^T c epsdot + sum_j (G_j gammadot_j
     + S_j Omega_j) (docs/theory.md §6.2), v = A^T V the body velocity of O (zero
@@ -42,7 +42,7 @@ def power(y, u, m, acc, A):
     return p
 
 
-@kernel
+@kernel(inline="always")
 def state_rate(y, u, m, acc, A, ydot):
     """ydot = dy/dt from the accelerations acc; A (3,3) scratch for the rotation
     matrix. Parts a hypothesis freezes (position and velocity without translation,

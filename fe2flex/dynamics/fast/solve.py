@@ -43,7 +43,7 @@ def _axis(mode, value, bias, inertia, along):
     return 0.0, 0.0
 
 
-@kernel
+@kernel(inline="always")
 def wheel_accelerations(m, w, u, wd, acc):
     """Wheel accelerations and motor torques into acc once omegadot = wd is known
     (the wheel equations of docs/theory.md §3.5); an axis the hypothesis drops
@@ -61,7 +61,7 @@ def wheel_accelerations(m, w, u, wd, acc):
         acc[o_S + j] = Stq
 
 
-@kernel
+@kernel(inline="always")
 def explicit_solve(m, w, u, acc):
     """docs/theory.md §4 from the terms in w (evaluate_terms): fills acc.
     w.JT and w.Psi are overwritten (torque-driven axes folded in); scratch:

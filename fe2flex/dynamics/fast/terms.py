@@ -68,7 +68,7 @@ def modal_sums(m, eps, ed, w, rates):
             w.Y[c, i] = sy
 
 
-@kernel
+@kernel(inline="always")
 def inertia_terms(y, m, w):
     """w.s, w.t (the gimbal-turned axes, docs/theory.md §1.3), w.JT = J_T with the
     wheels' I_j(gamma), w.St = S~ and w.c at the state y; w.Pe and w.Y must hold
@@ -106,7 +106,7 @@ def inertia_terms(y, m, w):
                 c[a] += L[k, a] * eps[k]
 
 
-@kernel
+@kernel(inline="always")
 def _theta(y, u, m, w, G_weight):
     """w.Theta = Q - c epsdot - k eps + 2 (P epsdot)^T omega
     + 1/2 omega.(G_weight G_k + Y_k) omega (the P term is zero in w.Pd when dropped)."""
@@ -133,7 +133,7 @@ def _theta(y, u, m, w, G_weight):
             w.Theta[k] -= acc_
 
 
-@kernel
+@kernel(inline="always")
 def force_terms(y, u, m, w):
     """w.Phi, w.Psi (Psi0: Psi without its gammaddot and Omegadot terms), w.Theta,
     w.bg, w.bs (and w.Jd) at the state y with inputs u (fe2flex.dynamics.inputs.
@@ -212,7 +212,7 @@ def force_terms(y, u, m, w):
     _theta(y, u, m, w, 1.0)
 
 
-@kernel
+@kernel(inline="always")
 def evaluate_terms(y, u, m, w):
     """Every term of docs/theory.md §3 at (y, u) into w."""
     N = m.N
