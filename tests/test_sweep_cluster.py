@@ -44,9 +44,10 @@ def client():
     cluster.close()
 
 
-#: 1 s runs (~10 ms each here): a 200-run sweep lasts long enough to be interrupted mid-way
-#: from outside (the CLI subprocess) on an idle machine
-LONGER = OPEN_LOOP.replace("duration = 0.2\n", "duration = 1.0\n")
+#: 3 s runs (~20 ms each here): a 200-run sweep lasts long enough (~2 s on two workers) to be
+#: interrupted mid-way from outside (the CLI subprocess); with 1 s runs, once the kernels got
+#: 1.5x faster, the last 170 runs could end between the poll that saw 30 and the signal
+LONGER = OPEN_LOOP.replace("duration = 0.2\n", "duration = 3.0\n")
 
 
 @pytest.fixture(scope="module")
