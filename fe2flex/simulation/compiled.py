@@ -306,9 +306,8 @@ def warm_up(dyn, enc, y0) -> tuple[float, bool]:
 
 
 def cache_location() -> str:
-    """Where numba keeps the compiled kernels (README, "Set-up"): __pycache__
-    beside the package when it is writable, else numba's user-wide cache
-    (NUMBA_CACHE_DIR overrides both)."""
+    """Where numba keeps the compiled loop (README, "Set-up"): a directory of
+    fe2flex.dynamics.fast.cache's, one per state of the compiled sources."""
     cache = getattr(step_loop.advance, "_cache", None)
     return str(getattr(cache, "_cache_path", "") or "")
 

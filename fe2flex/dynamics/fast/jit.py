@@ -46,10 +46,15 @@ from __future__ import annotations
 
 from numba import njit
 
+from . import cache
+
 from ..inputs import input_starts
 from ..layout import starts
 from ..solution import acc_starts
 
+
+#: numba's cache for this state of the sources (cache.py), before the first decorator below
+CACHE_DIR = cache.configure()
 
 #: the njit options of every kernel: cached, no reference counting (module docstring)
 KERNEL_OPTIONS = dict(cache=True, _nrt=False)
