@@ -330,3 +330,18 @@ def test_auto_takes_stiff_where_the_top_mode_bounds_dop853_and_says_why():
     assert report["run"]["integrator_notes"] == [traj.info["messages"][0]]
     assert not any("auto:" in w for w in report["warnings"])
     assert "integrator: auto: DOP853" in format_report(report)
+
+
+def test_the_free_plate_tumbling_about_its_mass_centre_passes_its_momentum_checks_with_either_integrator():
+    # P = 0 there: its scale was the round-off of c0 and L (4e-13 N s) and the stiff
+    # run's 4e-15 N s of round-off failed the check; what the parts carry as the
+    # plate turns is sqrt(M tr(J) / 2) |omega| (fe2flex/simulation/diagnostics.py)
+    from fe2flex.simulation.diagnostics import conservation_checks, momentum_scales
+    model = plate("plate_free")
+    text = PLATE.replace("velocity = [0.01, 0.02, 0.0]\n", "").replace("eps = [1e-4, -2e-4", "eps = [1e-6, -2e-6")
+    for integrator in ("stiff", "DOP853"):
+        traj = simulate(model, scenario_from_text(text.format(duration=0.06, rtol=1e-6)), integrator=integrator)
+        P_scale, _ = momentum_scales(traj, model)
+        assert P_scale >= np.sqrt(model.mass * np.trace(model.inertia) / 2) * np.max(np.linalg.norm(traj.omega, axis=1))
+        checks = {c.name: c for c in conservation_checks(traj, model, 1e-6, 1e-6)}
+        assert checks["linear_momentum"].passed and checks["angular_momentum"].passed, (integrator, checks)

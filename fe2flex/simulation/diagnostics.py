@@ -5,7 +5,12 @@ check of the deformation (schemas/scenario.md, "Checks").
 Relative drift = max over the run of |X(t) - X(0)| / scale, with the scales:
 
 - P: the largest linear momentum any part of the system carries at one time,
-  max_t (M |v| + |c0| |omega| + |L^T epsdot|), or max_t |P| if larger;
+  max_t (M |v| + (|c0| + sqrt(M tr(J) / 2)) |omega| + |L^T epsdot|), or max_t |P|
+  if larger; sqrt(M tr(J) / 2) |omega| bounds sum_i m_i |omega x r_i| (Cauchy-
+  Schwarz, tr(J) = 2 sum_i m_i r_i^2), the momenta of the platform's parts as it
+  turns about O, which cancel in P when O is the mass centre (without it, a body
+  tumbling about its mass centre had a scale of round-off, 4e-13 N s on the free
+  plate, and a round-off error of 4e-15 N s failed the check);
 - H: the same for angular momentum, max_t (|J omega| + sum_j (Yg_j |gammadot_j| +
   Iws_j |Omega_j|) + |S^T epsdot| + |R| |P|), or max_t |H| if larger;
 - E - E0 - W: max over the run of max(E(t), |W(t)|).
@@ -64,8 +69,8 @@ def momentum_scales(traj, model) -> tuple[float, float]:
     w = model.wheels
     v = np.linalg.norm(traj.velocity, axis=1)
     om = np.linalg.norm(traj.omega, axis=1)
-    P_parts = (model.mass * v + np.linalg.norm(model.first_moment) * om
-               + np.linalg.norm(traj.eps_dot @ model.L, axis=1))
+    turning = np.linalg.norm(model.first_moment) + np.sqrt(model.mass * max(np.trace(model.inertia), 0.0) / 2)
+    P_parts = model.mass * v + turning * om + np.linalg.norm(traj.eps_dot @ model.L, axis=1)
     H_parts = (np.linalg.norm(traj.omega @ model.inertia, axis=1)
                + np.abs(traj.gimbal_rate) @ w.Yg + np.abs(traj.wheel_speed) @ w.Iws
                + np.linalg.norm(traj.eps_dot @ model.S, axis=1)
