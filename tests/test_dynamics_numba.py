@@ -163,3 +163,6 @@ def test_an_allocating_function_compiles_from_a_kernel_only_with_the_runtime_sai
     assert len(dispatchers) > 20
     unsaid = [f.py_func.__qualname__ for f in dispatchers.values() if "_nrt" not in f.targetoptions]
     assert not unsaid, unsaid
+    # and the error model, inherited the same way (jit.py): numpy's everywhere
+    other = [f.py_func.__qualname__ for f in dispatchers.values() if f.targetoptions.get("error_model") != "numpy"]
+    assert not other, other

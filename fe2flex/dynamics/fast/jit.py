@@ -34,6 +34,12 @@ it is fastmath (its dot products vectorise), and numba's inlining would compile
 it with its caller's flags. Neither are the loop's functions (dop853.py): the
 right-hand side inlined at each of their call sites took 712 s to compile.
 
+Every kernel states numpy's error model (a division by zero gives inf or NaN,
+which the loop's non-finite checks then stop on, rather than ZeroDivisionError
+out of compiled code): a compiled function that does not state it is compiled
+with its first caller's, as for ``_nrt`` below, so one kernel could raise in
+one process and not in another (seen with stiff_flow.oscillator_pair).
+
 ``_nrt`` is a private numba option (numba's own tests and its CUDA target use
 it; it is not in the documented njit options): tested with numba 0.68.1, the
 lower bound pyproject.toml pins. Should a numba release drop it, njit raises
@@ -57,24 +63,24 @@ from ..solution import acc_starts
 CACHE_DIR = cache.configure()
 
 #: the njit options of every kernel: cached, no reference counting (module docstring)
-KERNEL_OPTIONS = dict(cache=True, _nrt=False)
+KERNEL_OPTIONS = dict(cache=True, _nrt=False, error_model="numpy")
 
 
 def kernel(fn=None, **options):
     """njit(**KERNEL_OPTIONS, **options): the decorator of every non-allocating
     kernel (module docstring)."""
-    deco = njit(**KERNEL_OPTIONS, **options)
+    deco = njit(**{**KERNEL_OPTIONS, **options})
     return deco if fn is None else deco(fn)
 
 
 #: the njit options of a function that allocates (module docstring)
-ALLOCATING_OPTIONS = dict(cache=True, _nrt=True)
+ALLOCATING_OPTIONS = dict(cache=True, _nrt=True, error_model="numpy")
 
 
 def allocating(fn=None, **options):
     """njit(**ALLOCATING_OPTIONS, **options): a compiled function that allocates,
     callable from kernels (module docstring)."""
-    deco = njit(**ALLOCATING_OPTIONS, **options)
+    deco = njit(**{**ALLOCATING_OPTIONS, **options})
     return deco if fn is None else deco(fn)
 
 
