@@ -65,8 +65,11 @@ def configure() -> str | None:
     returns it, or None when it cannot be made (numba's own choice then stands)."""
     import numba
     package = Path(__file__).resolve().parents[2]
-    name = PREFIX + source_digest(package, numba.__version__)
-    root = cache_root()
+    try:
+        name = PREFIX + source_digest(package, numba.__version__)
+        root = cache_root()             # Path.home() raises RuntimeError without a home directory
+    except (OSError, RuntimeError):
+        return None
     path = root / name
     try:
         fresh = not path.is_dir()
