@@ -261,12 +261,15 @@ def load_model(path: Path):
 
 
 def _scenario(spec: SweepSpec):
-    from ..simulation.scenario import default_scenario, load_scenario
+    from ..errors import ScenarioError
+    from ..simulation.scenario import default_scenario, scenario_from_text
     if spec.scenario is None:
         return default_scenario(), ""
     if not spec.scenario.is_file():
         raise SpecError(f"[sweep].scenario: {spec.scenario}: no such file")
-    return load_scenario(spec.scenario), spec.scenario.read_text(encoding="utf-8")
+    # read once: the scenario and the text the results file keeps of it (load_scenario's steps)
+    text = key_table.read_text(spec.scenario, "scenario file", ScenarioError)
+    return scenario_from_text(text, source=str(spec.scenario)), text
 
 
 def _histories(spec: SweepSpec, model, fitted) -> tuple[tuple, int, np.ndarray]:
