@@ -22,11 +22,9 @@ import numpy as np
 from scipy.integrate._ivp import dop853_coefficients as _dop
 
 from ..dynamics.fast import coupled_kernel, explicit_kernel
-from ..dynamics.fast.diagnostics import DIAG_T, DIAG_V, energy_momentum
+from ..dynamics.fast.diagnostics import DIAG_T, DIAG_V, state_energy_momentum
 from ..dynamics.fast.jit import allocating, kernel, state_starts
-from ..dynamics.fast.rate import rotation
-from ..dynamics.fast.terms import inertia_terms, modal_sums
-from ..dynamics.layout import EPS, OMEGA, QUATERNION
+from ..dynamics.layout import EPS, OMEGA
 from .compiled_inputs import input_vector
 
 #: the Butcher tableau, error weights and interpolant of DOP853 (scipy's copy of
@@ -216,11 +214,7 @@ def modal_norm(y, m):
 @kernel
 def energy_at(y, m, w, out):
     """E = T + V (J) at y (one assembly of the inertia terms)."""
-    N = m.N
-    modal_sums(m, y[EPS:EPS + N], y[EPS + m.Nf:EPS + m.Nf + N], w, False)
-    inertia_terms(y, m, w)
-    rotation(y[QUATERNION:QUATERNION + 4], w.R)
-    energy_momentum(y, m, w, w.R, out)
+    state_energy_momentum(y, m, w, False, out)
     return out[DIAG_T] + out[DIAG_V]
 
 

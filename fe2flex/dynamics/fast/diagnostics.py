@@ -113,6 +113,17 @@ def energy_momentum(y, m, w, A, out):
 
 
 @kernel(inline="always")
+def state_energy_momentum(y, m, w, rates, out):
+    """out[DIAG_T..DIAG_H+3] = T, V, P, H at y: modal_sums (their rate sums too when
+    ``rates``), inertia_terms and A(q) into w.R, then energy_momentum."""
+    N = m.N
+    modal_sums(m, y[EPS:EPS + N], y[EPS + m.Nf:EPS + m.Nf + N], w, rates)
+    inertia_terms(y, m, w)
+    rotation(y[QUATERNION:QUATERNION + 4], w.R)
+    energy_momentum(y, m, w, w.R, out)
+
+
+@kernel(inline="always")
 def recovers_torques(m) -> bool:
     """Whether a motor torque must be recovered from the accelerations (some axis
     has a prescribed acceleration); otherwise every torque is an input or zero."""
@@ -129,12 +140,8 @@ def sample_diagnostics(y, u, m, w, acc, out):
     (docs/theory.md §4) only when a torque must be recovered. acc: scratch of
     acc_starts' size."""
     N, K = m.N, m.K
-    A = w.R
     solve = recovers_torques(m)
-    modal_sums(m, y[EPS:EPS + N], y[EPS + m.Nf:EPS + m.Nf + N], w, solve)
-    inertia_terms(y, m, w)
-    rotation(y[QUATERNION:QUATERNION + 4], A)
-    energy_momentum(y, m, w, A, out)
+    state_energy_momentum(y, m, w, solve, out)
     if solve:
         force_terms(y, u, m, w)
         explicit_solve(m, w, u, acc)

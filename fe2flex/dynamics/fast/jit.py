@@ -31,7 +31,7 @@ diagnostics are one function each: measured on the rigid hub with four VSCMGs of
 benchmarks/bench_peers.py, the loop 1.47x and the diagnostics 1.7x faster, the
 first compile 59 s instead of 39 (one process, empty cache). modal_sums is not:
 it is fastmath (its dot products vectorise), and numba's inlining would compile
-it with its caller's flags. Neither are the loop's functions (dop853.py): the
+it with its caller's flags. Neither are the loop's functions (step_loop.py): the
 right-hand side inlined at each of their call sites took 712 s to compile.
 
 Every kernel states numpy's error model (a division by zero gives inf or NaN,
@@ -67,8 +67,8 @@ KERNEL_OPTIONS = dict(cache=True, _nrt=False, error_model="numpy")
 
 
 def kernel(fn=None, **options):
-    """njit(**KERNEL_OPTIONS, **options): the decorator of every non-allocating
-    kernel (module docstring)."""
+    """njit with KERNEL_OPTIONS, ``options`` added or overriding (e.g. inline,
+    fastmath): the decorator of every non-allocating kernel (module docstring)."""
     deco = njit(**{**KERNEL_OPTIONS, **options})
     return deco if fn is None else deco(fn)
 
@@ -78,8 +78,8 @@ ALLOCATING_OPTIONS = dict(cache=True, _nrt=True, error_model="numpy")
 
 
 def allocating(fn=None, **options):
-    """njit(**ALLOCATING_OPTIONS, **options): a compiled function that allocates,
-    callable from kernels (module docstring)."""
+    """njit with ALLOCATING_OPTIONS, ``options`` added or overriding: a compiled
+    function that allocates, callable from kernels (module docstring)."""
     deco = njit(**{**ALLOCATING_OPTIONS, **options})
     return deco if fn is None else deco(fn)
 
